@@ -1,0 +1,65 @@
+"""Friction history carried from one load step to the next (material points, not nodes).
+
+Nodes are spread uniformly over the current length, so the material at a node changes from one
+load step to the next: material enters at A, so the point now at arc length s was at s - dlA_step
+at the end of the previous step. Its position there is the stick anchor of the wall friction.
+"""
+import numpy as np
+from numba import njit
+
+from .forces import bending, generalized_forces
+
+
+@njit(cache=True)
+def material_reference(x_old, t_old, theta_b_old, n, l_old, l_new, feed_step, xref, tprev, cref):
+    """For each node j of the new step: where its material was (``xref``, L), the friction force it
+    carried (``tprev``, EI/L^2, interpolated) and the slope dx/ds there (``cref``).
+
+    Upstream of A the rod is straight on the axis (x = s); beyond B it is straight along theta_B.
+    """
+    ds_old = l_old / n
+    ds_new = l_new / n
+    for j in range(n + 1):
+        s = j * ds_new - feed_step
+        if s <= 0.0:
+            xref[j] = s
+            tprev[j] = 0.0
+            cref[j] = 1.0
+        elif s >= l_old:
+            c = np.cos(theta_b_old)
+            xref[j] = x_old[n] + (s - l_old) * c
+            tprev[j] = 0.0
+            cref[j] = c
+        else:
+            f = s / ds_old
+            i = min(int(f), n - 1)
+            w = f - i
+            xref[j] = x_old[i] + w * (x_old[i + 1] - x_old[i])
+            cref[j] = (x_old[i + 1] - x_old[i]) / ds_old
+            tprev[j] = (1.0 - w) * t_old[i] + w * t_old[i + 1]
+
+
+@njit(cache=True)
+def equilibrium_state(q, l, p, xref, tprev):
+    """Nodal state at configuration q: positions, contact and friction arrays, and energies.
+
+    Returns ``(x, y, normal, wall, tfric, slip, fy, e_bend, e_total)``: ``fy`` are the conservative
+    vertical nodal forces (walls, transverse clamp spring), ``e_bend`` the bending energy alone,
+    ``e_total`` bending + clamp springs + wall penalty.
+    """
+    n = p.n
+    x = np.empty(n + 1)
+    y = np.empty(n + 1)
+    sn = np.empty(n)
+    cs = np.empty(n)
+    fx = np.empty(n + 1)
+    fy = np.empty(n + 1)
+    normal = np.empty(n + 1)
+    tfric = np.empty(n + 1)
+    wall = np.empty(n + 1, dtype=np.int8)
+    slip = np.empty(n + 1, dtype=np.bool_)
+    Q = np.empty(n + 1)
+    e_total = generalized_forces(q, l, p, xref, tprev, x, y, sn, cs, fx, fy, normal, wall, tfric, slip, Q)
+    scratch = np.zeros(n + 1)
+    e_bend = bending(q, n, l / n, p.rigid_rot, scratch)
+    return x, y, normal, wall, tfric, slip, fy, e_bend, e_total

@@ -1,0 +1,202 @@
+"""Fictitious mass matrices (preconditioners) of the dynamic relaxation, and their inverses.
+
+``banded`` (default): the mass is the rod's linearized stiffness without the axial load,
+``M = K_bend + C^T K_contact C``, with ``C`` the map from angles to node heights at cos(theta) = 1
+(``y_j = ds * sum_{i<j} theta_i``). In the variables ``z = (y_1..y_n, theta_B)`` it is pentadiagonal,
+``A = C^-T K_bend C^-1 + K_contact``, so ``M^-1 v = C^-1 A^-1 C^-T v`` costs O(n). The stiffness gap
+between bending and wall penalty, the enemy of explicit relaxation, is thereby removed; what is left
+for the dynamics is the axial load and the nonlinearity, whose spread is the physical stability margin.
+
+``diagonal``: classical dynamic-relaxation mass scaling (Underwood 1983): ``m_i`` = Gershgorin row sum
+of the same matrix in angle space, which bounds its spectrum and makes a pseudo-time step of 1 stable.
+
+Band storage of a symmetric matrix: ``b0[k] = A[k,k]``, ``b1[k] = A[k,k+1]``, ``b2[k] = A[k,k+2]``.
+"""
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def _add_term(b0, b1, b2, c, idx, a, m):
+    """Add c * a a^T for a sparse vector with entries a[0:m] at increasing indices idx[0:m]."""
+    for r in range(m):
+        for s in range(r, m):
+            v = c * a[r] * a[s]
+            d = idx[s] - idx[r]
+            if d == 0:
+                b0[idx[r]] += v
+            elif d == 1:
+                b1[idx[r]] += v
+            else:
+                b2[idx[r]] += v
+
+
+@njit(cache=True)
+def assemble_banded(n, ds, rigid_rot, beta, rigid_y, alpha, normal, k_wall, b0, b1, b2):
+    """Assemble A (size n+1, z-variables) for the current contact set (nodes with normal > 0)."""
+    for k in range(n + 1):
+        b0[k] = 0.0
+    for k in range(n):
+        b1[k] = 0.0
+    for k in range(n - 1):
+        b2[k] = 0.0
+    kb = 1.0 / ds
+    idx = np.zeros(3, dtype=np.int64)
+    a = np.zeros(3)
+    # hinge 0 (feed hole): E = kb * theta_0^2, theta_0 = z_0 / ds
+    idx[0] = 0
+    a[0] = 1.0 / ds
+    _add_term(b0, b1, b2, 2.0 * kb, idx, a, 1)
+    # interior hinges: theta_i - theta_{i-1} = (z_i - 2 z_{i-1} + z_{i-2}) / ds, with z_{-1} = 0
+    for i in range(1, n):
+        m = 0
+        if i >= 2:
+            idx[m] = i - 2
+            a[m] = 1.0 / ds
+            m += 1
+        idx[m] = i - 1
+        a[m] = -2.0 / ds
+        m += 1
+        idx[m] = i
+        a[m] = 1.0 / ds
+        m += 1
+        _add_term(b0, b1, b2, kb, idx, a, m)
+    # hinge n (clamp): theta_B - theta_{n-1} = z_n - (z_{n-1} - z_{n-2}) / ds
+    m = 0
+    if n >= 2:
+        idx[m] = n - 2
+        a[m] = 1.0 / ds
+        m += 1
+    idx[m] = n - 1
+    a[m] = -1.0 / ds
+    m += 1
+    if not rigid_rot:
+        idx[m] = n
+        a[m] = 1.0
+        m += 1
+    _add_term(b0, b1, b2, 2.0 * kb, idx, a, m)
+    if rigid_rot:
+        b0[n] = 1.0
+    else:
+        b0[n] += beta
+    for j in range(1, n + 1):
+        if normal[j] > 0.0:
+            b0[j - 1] += k_wall
+    if not rigid_y:
+        b0[n - 1] += alpha
+
+
+@njit(cache=True)
+def factor_banded(b0, b1, b2, d, l1, l2):
+    """LDL^T factorization of the SPD pentadiagonal matrix (b0, b1, b2); unit L with subdiagonals l1, l2."""
+    m = b0.shape[0]
+    for i in range(m):
+        l2[i] = b2[i - 2] / d[i - 2] if i >= 2 else 0.0
+        if i >= 1:
+            t = b1[i - 1]
+            if i >= 2:
+                t -= l2[i] * d[i - 2] * l1[i - 1]
+            l1[i] = t / d[i - 1]
+        else:
+            l1[i] = 0.0
+        di = b0[i]
+        if i >= 1:
+            di -= l1[i] * l1[i] * d[i - 1]
+        if i >= 2:
+            di -= l2[i] * l2[i] * d[i - 2]
+        d[i] = di
+
+
+@njit(cache=True)
+def solve_banded(d, l1, l2, r, u):
+    """Solve (L D L^T) u = r."""
+    m = d.shape[0]
+    for i in range(m):
+        t = r[i]
+        if i >= 1:
+            t -= l1[i] * u[i - 1]
+        if i >= 2:
+            t -= l2[i] * u[i - 2]
+        u[i] = t
+    for i in range(m):
+        u[i] /= d[i]
+    for i in range(m - 1, -1, -1):
+        t = u[i]
+        if i + 1 < m:
+            t -= l1[i + 1] * u[i + 1]
+        if i + 2 < m:
+            t -= l2[i + 2] * u[i + 2]
+        u[i] = t
+
+
+@njit(cache=True)
+def apply_inverse(n, ds, mass, d, l1, l2, minv_diag, v, out, w, u):
+    """out = M^-1 v (angle space, size n+1); w, u are scratch arrays of size n+1."""
+    if mass == 1:
+        for k in range(n + 1):
+            out[k] = v[k] * minv_diag[k]
+        return
+    # w = C^-T v : (C^-T v)_k = (v_k - v_{k+1}) / ds for the heights, v_n for theta_B
+    for k in range(n - 1):
+        w[k] = (v[k] - v[k + 1]) / ds
+    w[n - 1] = v[n - 1] / ds
+    w[n] = v[n]
+    solve_banded(d, l1, l2, w, u)
+    # out = C^-1 u : theta_i = (z_i - z_{i-1}) / ds
+    out[0] = u[0] / ds
+    for k in range(1, n):
+        out[k] = (u[k] - u[k - 1]) / ds
+    out[n] = u[n]
+
+
+@njit(cache=True)
+def quadratic_form(n, ds, mass, b0, b1, b2, minv_diag, v):
+    """v^T M v (twice the kinetic energy of the pseudo-velocity v)."""
+    if mass == 1:
+        s = 0.0
+        for k in range(n + 1):
+            s += v[k] * v[k] / minv_diag[k]
+        return s
+    # z = C v, then z^T A z with A in band storage
+    m = n + 1
+    z = np.empty(m)
+    acc = 0.0
+    for k in range(n):
+        acc += ds * v[k]
+        z[k] = acc
+    z[n] = v[n]
+    s = 0.0
+    for k in range(m):
+        s += b0[k] * z[k] * z[k]
+        if k + 1 < m:
+            s += 2.0 * b1[k] * z[k] * z[k + 1]
+        if k + 2 < m:
+            s += 2.0 * b2[k] * z[k] * z[k + 2]
+    return s
+
+
+@njit(cache=True)
+def diagonal_mass(n, ds, rigid_rot, beta, rigid_y, alpha, normal, k_wall, minv_diag):
+    """Inverse Gershgorin masses in angle space (the ``diagonal`` option)."""
+    kb = 1.0 / ds
+    # bending: |row| sums of the tridiagonal hinge stiffness
+    for i in range(n):
+        left = 2.0 * kb if i == 0 else kb
+        right = 2.0 * kb if i == n - 1 else kb
+        coupling_left = 0.0 if i == 0 else kb
+        coupling_right = 0.0 if i == n - 1 else kb
+        minv_diag[i] = left + right + coupling_left + coupling_right
+    if not rigid_rot:
+        minv_diag[n - 1] += 2.0 * kb
+    # contact and transverse clamp: ds^2 * sum_{j > i} k_j * j (row sums of C^T K C)
+    acc = 0.0
+    for i in range(n - 1, -1, -1):
+        j = i + 1
+        kj = k_wall if normal[j] > 0.0 else 0.0
+        if j == n and not rigid_y:
+            kj += alpha
+        acc += kj * j
+        minv_diag[i] += ds * ds * acc
+    minv_diag[n] = 1.0 if rigid_rot else 4.0 * kb + beta
+    for k in range(n + 1):
+        minv_diag[k] = 1.0 / minv_diag[k]

@@ -1,0 +1,301 @@
+"""Dynamic relaxation at a fixed rod length l: FIRE, kinetic damping, viscous damping.
+
+The rod is exactly inextensible (angle coordinates); the end conditions x_B = L (and y_B = 0 for a
+transversally rigid clamp) are holonomic constraints kept exactly: forces and pseudo-velocities are
+projected on the constraint tangent space in the metric of the mass M, and positions are pulled back
+onto the constraint manifold after every step (a few simplified Newton iterations, as in RATTLE).
+
+Status codes returned: 0 converged, 1 iteration limit, 2 diverged (non-finite state or |theta| beyond
+``blowup``), 3 constraint projection failed.
+"""
+import numpy as np
+from numba import njit
+
+from .forces import generalized_forces
+from .geometry import constraint_rows, end_point
+from .mass import apply_inverse, assemble_banded, diagonal_mass, factor_banded, quadratic_form
+
+CONVERGED, MAX_ITER, DIVERGED, CONSTRAINT_FAILED = 0, 1, 2, 3
+_CONSTRAINT_TOL = 1e-13   # |x_B - L|, |y_B| after projection, in L
+_NEWTON_ITERS = 30        # projection iterations before CONSTRAINT_FAILED
+
+
+@njit(cache=True)
+def _schur(k, jac, mj, m, s_inv):
+    """s_inv = (J M^-1 J^T)^-1 for k = 1 or 2 constraint rows; returns False if singular."""
+    s00 = 0.0
+    s01 = 0.0
+    s11 = 0.0
+    for i in range(m):
+        s00 += jac[0, i] * mj[0, i]
+        if k == 2:
+            s01 += jac[0, i] * mj[1, i]
+            s11 += jac[1, i] * mj[1, i]
+    if k == 1:
+        if not s00 > 0.0:
+            return False
+        s_inv[0, 0] = 1.0 / s00
+        s_inv[0, 1] = 0.0
+        s_inv[1, 0] = 0.0
+        s_inv[1, 1] = 0.0
+        return True
+    det = s00 * s11 - s01 * s01
+    if not det > 0.0:
+        return False
+    s_inv[0, 0] = s11 / det
+    s_inv[1, 1] = s00 / det
+    s_inv[0, 1] = -s01 / det
+    s_inv[1, 0] = -s01 / det
+    return True
+
+
+@njit(cache=True)
+def _project_out(k, jac, mj, s_inv, m, vec):
+    """vec -= M^-1 J^T (J M^-1 J^T)^-1 J vec: the M-orthogonal projection on the tangent space."""
+    j0 = 0.0
+    j1 = 0.0
+    for i in range(m):
+        j0 += jac[0, i] * vec[i]
+        if k == 2:
+            j1 += jac[1, i] * vec[i]
+    nu0 = s_inv[0, 0] * j0 + s_inv[0, 1] * j1
+    nu1 = s_inv[1, 0] * j0 + s_inv[1, 1] * j1
+    for i in range(m):
+        vec[i] -= mj[0, i] * nu0 + mj[1, i] * nu1
+
+
+@njit(cache=True)
+def _restore(q, n, ds, L, k, mj, s_inv):
+    """Pull q back onto x_B = L (and y_B = 0): simplified Newton along M^-1 J^T; True on success."""
+    for _ in range(_NEWTON_ITERS):
+        xb, yb = end_point(q, n, ds)
+        c0 = xb - L
+        c1 = yb if k == 2 else 0.0
+        if abs(c0) < _CONSTRAINT_TOL and abs(c1) < _CONSTRAINT_TOL:
+            return True
+        nu0 = s_inv[0, 0] * c0 + s_inv[0, 1] * c1
+        nu1 = s_inv[1, 0] * c0 + s_inv[1, 1] * c1
+        for i in range(n + 1):
+            q[i] -= mj[0, i] * nu0 + mj[1, i] * nu1
+    return False
+
+
+@njit(cache=True)
+def _scale_to_length(q, n, ds, L):
+    """Scale the angles so that x_B = L (scalar Newton): the initial guess of a load step is the
+    previous shape at another length, and shape amplitude grows like sqrt(l - L)."""
+    s = 1.0
+    for _ in range(50):
+        g = -L
+        dg = 0.0
+        for i in range(n):
+            g += ds * np.cos(s * q[i])
+            dg -= ds * q[i] * np.sin(s * q[i])
+        if abs(g) < _CONSTRAINT_TOL or dg >= 0.0:
+            break
+        s = min(max(s - g / dg, 0.5 * s), 2.0 * s)
+    for i in range(n):
+        q[i] *= s
+    if q.shape[0] > n:
+        q[n] *= s
+
+
+@njit(cache=True)
+def _least_squares_residual(k, jac, Q, m, n, ds):
+    """Residual force after the best constraint reaction: r = Q - J^T mu, mu = (J J^T)^-1 J Q.
+
+    Returns (max_i |r_i| / ds, mu_0, mu_1): a force per unit segment length, EI/L^2, and the
+    end reactions (mu_0 horizontal, mu_1 vertical), which are exact at equilibrium.
+    """
+    g00 = 0.0
+    g01 = 0.0
+    g11 = 0.0
+    b0 = 0.0
+    b1 = 0.0
+    for i in range(m):
+        g00 += jac[0, i] * jac[0, i]
+        b0 += jac[0, i] * Q[i]
+        if k == 2:
+            g01 += jac[0, i] * jac[1, i]
+            g11 += jac[1, i] * jac[1, i]
+            b1 += jac[1, i] * Q[i]
+    if k == 1:
+        mu0 = b0 / g00
+        mu1 = 0.0
+    else:
+        det = g00 * g11 - g01 * g01
+        mu0 = (g11 * b0 - g01 * b1) / det
+        mu1 = (g00 * b1 - g01 * b0) / det
+    res = 0.0
+    for i in range(m):
+        r = Q[i] - jac[0, i] * mu0 - jac[1, i] * mu1
+        if abs(r) > res:
+            res = abs(r)
+    return res / ds, mu0, mu1
+
+
+@njit(cache=True)
+def relax(q, l, p, r, xref, tprev):
+    """Relax the angles q (size n+1, modified in place) to equilibrium at fixed length l.
+
+    ``p`` RodParams, ``r`` RelaxParams; ``xref, tprev`` (size n+1) are the friction history of the
+    load step (see forces.walls). Returns
+    ``(status, iterations, residual, mu_x, mu_y, force_evaluations)`` where mu_x (mu_y) is the
+    horizontal (vertical) force the rod exerts on the clamp, compression positive.
+    """
+    n = p.n
+    m = n + 1
+    ds = l / n
+    x = np.empty(n + 1)
+    y = np.empty(n + 1)
+    sn = np.empty(n)
+    cs = np.empty(n)
+    fx = np.empty(n + 1)
+    fy = np.empty(n + 1)
+    normal = np.empty(n + 1)
+    tfric = np.empty(n + 1)
+    wall = np.empty(n + 1, dtype=np.int8)
+    wall_prev = np.full(n + 1, np.int8(9))
+    slip = np.empty(n + 1, dtype=np.bool_)
+    Q = np.empty(m)
+    Q_prev = np.zeros(m)
+    a = np.empty(m)
+    v = np.zeros(m)
+    jac = np.zeros((2, m))
+    mj = np.zeros((2, m))
+    s_inv = np.zeros((2, 2))
+    w = np.empty(m)
+    u = np.empty(m)
+    b0 = np.empty(m)
+    b1 = np.empty(m)
+    b2 = np.empty(m)
+    d = np.empty(m)
+    l1 = np.empty(m)
+    l2 = np.empty(m)
+    minv = np.empty(m)
+    row = np.empty(m)
+    q_old = np.empty(m)
+    rejected = 0
+
+    dt = r.dt * 0.1 if r.method == 0 else r.dt
+    alpha_mix = r.fire_alpha0
+    n_pos = 0
+    ke_prev = 0.0
+    residual = np.inf
+    mu0 = 0.0
+    mu1 = 0.0
+    n_eval = 0
+
+    _scale_to_length(q, n, ds, p.L)
+    for it in range(r.max_iter + 1):
+        generalized_forces(q, l, p, xref, tprev, x, y, sn, cs, fx, fy, normal, wall, tfric, slip, Q)
+        n_eval += 1
+        finite = True
+        for i in range(m):
+            if not np.isfinite(Q[i]) or abs(q[i]) > r.blowup:
+                finite = False
+        if not finite:
+            return DIVERGED, it, residual, mu0, mu1, n_eval
+        changed = False
+        for j in range(n + 1):
+            if wall[j] != wall_prev[j]:
+                changed = True
+                wall_prev[j] = wall[j]
+        if changed:
+            if r.mass == 0:
+                assemble_banded(n, ds, p.rigid_rot, p.beta, p.rigid_y, p.alpha, normal, p.k_wall, b0, b1, b2)
+                factor_banded(b0, b1, b2, d, l1, l2)
+            else:
+                diagonal_mass(n, ds, p.rigid_rot, p.beta, p.rigid_y, p.alpha, normal, p.k_wall, minv)
+        k = constraint_rows(n, ds, sn, cs, p.rigid_y, jac)
+        for c in range(k):
+            for i in range(m):
+                row[i] = jac[c, i]
+            apply_inverse(n, ds, r.mass, d, l1, l2, minv, row, a, w, u)
+            for i in range(m):
+                mj[c, i] = a[i]
+        if not _schur(k, jac, mj, m, s_inv):
+            return CONSTRAINT_FAILED, it, residual, mu0, mu1, n_eval
+        if it == 0:
+            # the initial guess (previous load step at another length) may be off the manifold
+            if not _restore(q, n, ds, p.L, k, mj, s_inv):
+                return CONSTRAINT_FAILED, it, residual, mu0, mu1, n_eval
+            wall_prev[:] = 9
+            continue
+        residual, mu0, mu1 = _least_squares_residual(k, jac, Q, m, n, ds)
+        if residual < r.tol:
+            return CONVERGED, it, residual, mu0, mu1, n_eval
+        if it == r.max_iter:
+            break
+        apply_inverse(n, ds, r.mass, d, l1, l2, minv, Q, a, w, u)
+        _project_out(k, jac, mj, s_inv, m, a)
+        _project_out(k, jac, mj, s_inv, m, v)
+
+        if r.method == 0:  # FIRE
+            power = 0.0
+            for i in range(m):
+                power += Q[i] * v[i]
+            if power > 0.0:
+                vn = 0.0
+                an = 0.0
+                for i in range(m):
+                    vn += v[i] * v[i]
+                    an += a[i] * a[i]
+                scale = np.sqrt(vn / an) if an > 0.0 else 0.0
+                for i in range(m):
+                    v[i] = (1.0 - alpha_mix) * v[i] + alpha_mix * scale * a[i]
+                if n_pos > r.fire_nmin:
+                    dt = min(dt * r.fire_finc, r.dt)
+                    alpha_mix *= r.fire_falpha
+                n_pos += 1
+            else:
+                for i in range(m):
+                    v[i] = 0.0
+                dt *= r.fire_fdec
+                alpha_mix = r.fire_alpha0
+                n_pos = 0
+            for i in range(m):
+                v[i] += dt * a[i]
+        elif r.method == 1:  # kinetic damping: restart from rest at every kinetic-energy peak
+            for i in range(m):
+                v[i] += dt * a[i]
+            ke = quadratic_form(n, ds, r.mass, b0, b1, b2, minv, v)
+            if ke < ke_prev:
+                for i in range(m):
+                    v[i] = 0.0
+                ke_prev = 0.0
+            else:
+                ke_prev = ke
+        else:  # viscous damping, c fixed or adaptive from the Rayleigh quotient of the last step
+            c = r.damping
+            if c <= 0.0:
+                num = 0.0
+                for i in range(m):
+                    num -= v[i] * (Q[i] - Q_prev[i])
+                den = quadratic_form(n, ds, r.mass, b0, b1, b2, minv, v) * dt
+                omega2 = num / den if den > 0.0 else 1.0
+                omega2 = min(max(omega2, 1e-8), 1.0)
+                c = 2.0 * np.sqrt(omega2)
+            f1 = 1.0 - 0.5 * c * dt
+            f2 = 1.0 / (1.0 + 0.5 * c * dt)
+            for i in range(m):
+                v[i] = (f1 * v[i] + dt * a[i]) * f2
+                Q_prev[i] = Q[i]
+        # move, with the largest angle change capped (a guard against contact overshoot)
+        big = 0.0
+        for i in range(m):
+            big = max(big, abs(dt * v[i]))
+        shrink = r.max_step / big if big > r.max_step else 1.0
+        for i in range(m):
+            q_old[i] = q[i]
+            q[i] += shrink * dt * v[i]
+        if not _restore(q, n, ds, p.L, k, mj, s_inv):
+            # reject the step: back to the last point, at rest, with half the step
+            for i in range(m):
+                q[i] = q_old[i]
+                v[i] = 0.0
+            dt *= 0.5
+            rejected += 1
+            if dt < 1e-9 * r.dt:
+                return CONSTRAINT_FAILED, it, residual, mu0, mu1, n_eval
+    return MAX_ITER, r.max_iter, residual, mu0, mu1, n_eval

@@ -1,0 +1,104 @@
+"""The result of a run, and the run directory it writes (completely or not at all).
+
+Directory contract (read by rodsim.render and other tools):
+``history.csv`` one row per load step (columns: :data:`HISTORY_COLUMNS`), ``shapes.npz`` (``x``, ``y``,
+``normal_force``, ``wall``, ``slipping``: steps x nodes; ``theta_B``, ``B_slipping``: steps),
+``summary.json`` (``scenario`` as run, ``scene`` derived values, ``transitions``, ``timings``,
+``solver``, ``status``), and ``curves.png`` when plotted.
+"""
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import os
+import shutil
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+HISTORY_COLUMNS = ["step", "dlA", "dlB", "FA", "PA", "FB", "PB", "pattern", "B_state", "max_penetration",
+                   "residual", "iterations", "converged", "relaxations", "max_strain", "energy", "work_A",
+                   "wall_work", "clamp_work", "n_regions", "regions"]
+
+
+def _jsonable(value):
+    """inf -> "inf" (JSON has no infinity), numpy scalars -> Python."""
+    if isinstance(value, dict):
+        return {k: _jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, (np.floating, float)):
+        value = float(value)
+        return value if math.isfinite(value) else ("inf" if value > 0 else "-inf")
+    if isinstance(value, np.integer):
+        return int(value)
+    if isinstance(value, np.bool_):
+        return bool(value)
+    return value
+
+
+@dataclass
+class Result:
+    """What :func:`rodsim.simulate` returns: the scene, the per-step history (column -> array), the
+    shapes (name -> array), the pattern transitions, timings (``compile_s`` apart from ``solve_s``)
+    and solver statistics."""
+    scene: object
+    history: dict
+    shapes: dict
+    transitions: list
+    timings: dict
+    solver_stats: dict
+
+    def summary(self) -> dict:
+        c = self.scene.clamp
+        scene = {"h": self.scene.channel.h, "alpha": c.alpha, "beta": c.beta, "F1": c.preload,
+                 "mu_B": c.mu, "mu1": self.scene.walls.mu, "FBmax": c.FBmax,
+                 "segments": self.scene.rod.segments, "EI": 1.0, "L": 1.0}
+        return _jsonable({"status": "complete", "scenario": self.scene.to_dict(), "scene": scene,
+                          "transitions": self.transitions, "timings": self.timings,
+                          "solver": self.solver_stats})
+
+    def history_csv(self) -> str:
+        buf = io.StringIO()
+        writer = csv.writer(buf, lineterminator="\n")
+        writer.writerow(HISTORY_COLUMNS)
+        for k in range(len(self.history["step"])):
+            row = []
+            for col in HISTORY_COLUMNS:
+                v = self.history[col][k]
+                if isinstance(v, (np.floating, float)):
+                    row.append(repr(float(v)))
+                elif isinstance(v, (np.bool_, bool)):
+                    row.append("true" if v else "false")
+                else:
+                    row.append(str(v))
+            writer.writerow(row)
+        return buf.getvalue()
+
+    def write(self, out_dir, plot: bool = True) -> Path:
+        """Write the run directory. Everything goes first to ``<out_dir>.incomplete/``, which is renamed
+        to ``out_dir`` only when complete; an existing ``out_dir`` is replaced."""
+        out_dir = Path(out_dir)
+        tmp = out_dir.with_name(out_dir.name + ".incomplete")
+        if tmp.exists():
+            shutil.rmtree(tmp)
+        tmp.mkdir(parents=True)
+        (tmp / "history.csv").write_text(self.history_csv())
+        np.savez_compressed(tmp / "shapes.npz", **self.shapes)
+        (tmp / "summary.json").write_text(json.dumps(self.summary(), indent=2) + "\n")
+        if plot:
+            from .render import plot_curves
+            plot_curves(tmp, tmp / "curves.png")
+        if out_dir.exists():
+            old = out_dir.with_name(out_dir.name + ".old")
+            if old.exists():
+                shutil.rmtree(old)
+            os.replace(out_dir, old)
+            os.replace(tmp, out_dir)
+            shutil.rmtree(old)
+        else:
+            os.replace(tmp, out_dir)
+        return out_dir

@@ -1,0 +1,234 @@
+"""The scene: frozen, validated dataclasses, one per scenario-file section.
+
+All values are nondimensional (EI = 1, L = 1 = distance from the feed hole A to the clamp B):
+lengths in L, forces in EI/L^2, moments in EI/L, translational stiffnesses in EI/L^3, rotational
+stiffness in EI/L. ``inf`` is allowed where a limit makes sense (rigid clamp, no slip at B).
+Every check raises :class:`~rodsim.errors.ScenarioError` naming the parameter as ``section.key``.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+
+from .errors import ScenarioError
+
+MIN_SEGMENTS = 16
+MAX_H = 0.2
+METHODS = ("fire", "kinetic", "viscous")
+MASSES = ("banded", "diagonal")
+
+
+def _number(name, value, *, low=None, low_open=False, allow_inf=False, integer=False):
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ScenarioError(f"{name} must be a number, got {value!r}")
+    if math.isnan(value):
+        raise ScenarioError(f"{name} must not be NaN")
+    if math.isinf(value) and not (allow_inf and value > 0):
+        raise ScenarioError(f"{name} must be finite, got {value!r}")
+    if integer and not (isinstance(value, int) or float(value).is_integer()):
+        raise ScenarioError(f"{name} must be an integer, got {value!r}")
+    if low is not None and (value <= low if low_open else value < low):
+        raise ScenarioError(f"{name} must be {'>' if low_open else '>='} {low}, got {value!r}")
+    return int(value) if integer else float(value)
+
+
+@dataclass(frozen=True)
+class Channel:
+    """Straight channel of clearance 2h: rigid walls y = +h and y = -h for 0 <= x <= L."""
+    h: float = 0.05
+
+    def __post_init__(self):
+        h = _number("channel.h", self.h, low=0.0, low_open=True)
+        if h > MAX_H:
+            raise ScenarioError(f"channel.h must be <= {MAX_H} (a narrow channel, h << L), got {h}")
+        object.__setattr__(self, "h", h)
+
+
+@dataclass(frozen=True)
+class Rod:
+    """The discretization: number of segments between A and B."""
+    segments: int = 100
+
+    def __post_init__(self):
+        n = _number("rod.segments", self.segments, integer=True)
+        if n < MIN_SEGMENTS:
+            raise ScenarioError(f"rod.segments must be >= {MIN_SEGMENTS} to resolve the scene, got {n}")
+        object.__setattr__(self, "segments", n)
+
+
+@dataclass(frozen=True)
+class Clamp:
+    """Clamp B at x = L: transverse spring alpha (EI/L^3), rotational spring beta (EI/L), both pads
+    pressing with preload F1 (EI/L^2) and friction coefficient mu_B: F_Bmax = 2 mu_B F1."""
+    alpha: float = math.inf
+    beta: float = math.inf
+    preload: float = math.inf
+    mu: float = 1.0
+
+    def __post_init__(self):
+        for key in ("alpha", "beta", "preload", "mu"):
+            object.__setattr__(self, key, _number(f"clamp.{key}", getattr(self, key), low=0.0, allow_inf=True))
+
+    @property
+    def FBmax(self) -> float:
+        """Static friction capacity at B, 2 mu_B F1 (EI/L^2); 0 if either factor is 0."""
+        if self.mu == 0.0 or self.preload == 0.0:
+            return 0.0
+        return 2.0 * self.mu * self.preload
+
+
+@dataclass(frozen=True)
+class Walls:
+    """Wall contact: Coulomb coefficient mu1, penalty stiffness per node (EI/L^3), and the stiffness of
+    the tangential stick spring that regularizes Coulomb friction (EI/L^3; exact Coulomb as it -> inf).
+    ``stick_stiffness = 0`` means: equal to ``stiffness``."""
+    mu: float = 0.0
+    stiffness: float = 1e7
+    stick_stiffness: float = 0.0
+
+    def __post_init__(self):
+        object.__setattr__(self, "mu", _number("walls.mu", self.mu, low=0.0))
+        object.__setattr__(self, "stiffness", _number("walls.stiffness", self.stiffness, low=0.0, low_open=True))
+        k_t = _number("walls.stick_stiffness", self.stick_stiffness, low=0.0)
+        object.__setattr__(self, "stick_stiffness", k_t if k_t > 0.0 else self.stiffness)
+
+
+@dataclass(frozen=True)
+class Loading:
+    """Quasi-static feeding at A: Delta_lA from 0 to ``feed`` (L) in ``steps`` equal steps, and back to 0
+    in as many again when ``unload``."""
+    feed: float = 0.02
+    steps: int = 100
+    unload: bool = True
+
+    def __post_init__(self):
+        object.__setattr__(self, "feed", _number("loading.feed", self.feed, low=0.0, low_open=True))
+        object.__setattr__(self, "steps", _number("loading.steps", self.steps, low=1, integer=True))
+        if not isinstance(self.unload, bool):
+            raise ScenarioError(f"loading.unload must be true or false, got {self.unload!r}")
+
+
+@dataclass(frozen=True)
+class Solver:
+    """Dynamic relaxation at each load step.
+
+    method: ``fire`` (Bitzek et al. 2006), ``kinetic`` (kinetic damping) or ``viscous`` (adaptive viscous
+    damping); mass: ``banded`` (stiffness-shaped fictitious mass) or ``diagonal`` (Gershgorin scaling);
+    tol: residual generalized force per unit length (EI/L^2); dt: pseudo-time step (FIRE: its maximum);
+    damping: viscous coefficient (0 = adaptive); max_iter: per relaxation; allow_unconverged: keep
+    going (flagging the step) instead of failing when a step does not converge.
+    """
+    method: str = "fire"
+    tol: float = 1e-7
+    dt: float = 1.0
+    mass: str = "banded"
+    damping: float = 0.0
+    max_iter: int = 20000
+    allow_unconverged: bool = False
+
+    def __post_init__(self):
+        if self.method not in METHODS:
+            raise ScenarioError(f"solver.method must be one of {', '.join(METHODS)}, got {self.method!r}")
+        if self.mass not in MASSES:
+            raise ScenarioError(f"solver.mass must be one of {', '.join(MASSES)}, got {self.mass!r}")
+        object.__setattr__(self, "tol", _number("solver.tol", self.tol, low=0.0, low_open=True))
+        object.__setattr__(self, "dt", _number("solver.dt", self.dt, low=0.0, low_open=True))
+        object.__setattr__(self, "damping", _number("solver.damping", self.damping, low=0.0))
+        object.__setattr__(self, "max_iter", _number("solver.max_iter", self.max_iter, low=1, integer=True))
+        if not isinstance(self.allow_unconverged, bool):
+            raise ScenarioError(f"solver.allow_unconverged must be true or false, got {self.allow_unconverged!r}")
+
+
+@dataclass(frozen=True)
+class Contact:
+    """Pattern classification: a contact region counts as a line when its flat length exceeds
+    ``line_length`` (L); nodes within ``gap_tol * h`` of a wall join neighbouring contacts into one region."""
+    line_length: float = 0.01
+    gap_tol: float = 0.01
+
+    def __post_init__(self):
+        object.__setattr__(self, "line_length", _number("contact.line_length", self.line_length, low=0.0, low_open=True))
+        object.__setattr__(self, "gap_tol", _number("contact.gap_tol", self.gap_tol, low=0.0))
+
+
+SECTIONS = {"channel": Channel, "rod": Rod, "clamp": Clamp, "walls": Walls,
+            "loading": Loading, "solver": Solver, "contact": Contact}
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A complete scene; cross-parameter checks happen here."""
+    channel: Channel = field(default_factory=Channel)
+    rod: Rod = field(default_factory=Rod)
+    clamp: Clamp = field(default_factory=Clamp)
+    walls: Walls = field(default_factory=Walls)
+    loading: Loading = field(default_factory=Loading)
+    solver: Solver = field(default_factory=Solver)
+    contact: Contact = field(default_factory=Contact)
+
+    def __post_init__(self):
+        n, h = self.rod.segments, self.channel.h
+        ds = 1.0 / n
+        if ds > self.contact.line_length:
+            need = math.ceil(1.0 / self.contact.line_length)
+            raise ScenarioError(
+                f"rod.segments={n} too few to resolve contact.line_length={self.contact.line_length}: "
+                f"need rod.segments >= {need} (or a larger contact.line_length)")
+        capacity = self.feed_capacity
+        if self.loading.feed > capacity:
+            raise ScenarioError(
+                f"loading.feed={self.loading.feed} pushes more material than the channel holds at this "
+                f"resolution (at most {capacity:.4g} for channel.h={h}, rod.segments={n})")
+
+    @property
+    def feed_capacity(self) -> float:
+        """Largest Delta_lA the scene can hold: the extra length of a wave y = h sin(2 pi x / lambda)
+        filling the clearance with the shortest wavelength the mesh resolves (lambda = 8 segments),
+        pi^2 h^2 L / lambda^2, and never more than L/2."""
+        wavelength = 8.0 / self.rod.segments
+        return min(0.5, math.pi ** 2 * self.channel.h ** 2 / wavelength ** 2)
+
+    def with_(self, **changes) -> "Scene":
+        """A copy with dotted-key changes, e.g. ``scene.with_(**{"channel.h": 0.02})`` or ``with_(h=0.02)``
+        for a key whose name is unique across sections."""
+        sections = {name: dataclasses.asdict(getattr(self, name)) for name in SECTIONS}
+        for key, value in changes.items():
+            section, _, name = key.rpartition(".")
+            if not section:
+                owners = [s for s, d in sections.items() if name in d]
+                if len(owners) != 1:
+                    raise ScenarioError(f"key {name!r} is {'ambiguous' if owners else 'unknown'}; use section.key")
+                section = owners[0]
+            if section not in sections:
+                raise ScenarioError(f"unknown section [{section}]")
+            if name not in sections[section]:
+                raise ScenarioError(f"unknown key {section}.{name}")
+            sections[section][name] = value
+        return scene_from_dict(sections)
+
+    def to_dict(self) -> dict:
+        """The scene as nested sections (infinite values stay float inf)."""
+        return {name: dataclasses.asdict(getattr(self, name)) for name in SECTIONS}
+
+
+def scene_from_dict(data: dict) -> Scene:
+    """Build a Scene from ``{section: {key: value}}``; unknown sections or keys are errors."""
+    if not isinstance(data, dict):
+        raise ScenarioError("a scenario must be a table of sections")
+    parts = {}
+    for section, values in data.items():
+        cls = SECTIONS.get(section)
+        if cls is None:
+            raise ScenarioError(f"unknown section [{section}] (known: {', '.join(SECTIONS)})")
+        if not isinstance(values, dict):
+            raise ScenarioError(f"[{section}] must be a table of keys, got {values!r}")
+        known = {f.name for f in dataclasses.fields(cls)}
+        for key in values:
+            if key not in known:
+                raise ScenarioError(f"unknown key {section}.{key} (known: {', '.join(sorted(known))})")
+        try:
+            parts[section] = cls(**values)
+        except TypeError as exc:  # pragma: no cover - guarded by the key check above
+            raise ScenarioError(f"[{section}]: {exc}") from None
+    return Scene(**parts)

@@ -1,0 +1,282 @@
+"""The quasi-static load path: one function, read top to bottom (:func:`simulate`).
+
+At every load step Delta_lA is prescribed. The rod length l between A and B follows from the state of
+clamp B, which is decided exactly (an active set, no regularization): first B is tried stuck
+(l = L + Delta_lA - Delta_lB of the last step); if the axial force it then carries exceeds F_Bmax,
+B slips and l is found such that F_B(l) = +-F_Bmax (bracketed secant over relaxations). Each relaxation
+is a kernel call (rodsim.kernels.relax) at fixed l. Friction history (stick anchors and forces of the
+walls, Delta_lB) is advanced only when a load step is accepted.
+
+Forces reported (compression positive, EI/L^2):
+``FB`` the force conjugate to the length l at B: the clamp friction it takes, = P_B - EI kappa_B^2 / 2;
+``FA = FB - sum_j T_j c_j``, the thrust that feeds the rod (work conjugate of Delta_lA), with T_j the wall
+friction on the rod and c_j = dx/ds of the material it acts on (about 1);
+``PA`` the internal axial force just inside A, = horizontal reaction at B minus the friction sum;
+``PB`` the internal axial force at B along the clamp direction.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from .contact import find_regions, pattern_label, transitions
+from .errors import RelaxationError
+from .kernels.history import equilibrium_state, material_reference
+from .kernels.params import MASSES, METHODS, RelaxParams, RodParams
+from .kernels.relax import CONVERGED, DIVERGED, MAX_ITER, relax
+from .result import Result
+from .scene import Scene
+
+STRAIGHT_TOL = 1e-9     # l - L below this (L): the rod is straight (inextensible: F indeterminate)
+B_FORCE_RTOL = 1e-6     # |F_B - F_Bmax| tolerance of the slip search, relative to max(F_Bmax, 4 pi^2)
+B_MAX_EVALS = 40        # relaxations allowed in one slip search
+_STATUS = {DIVERGED: "diverged", MAX_ITER: "did not converge", 3: "lost the end constraints"}
+
+
+def kernel_params(scene: Scene) -> tuple[RodParams, RelaxParams]:
+    """The scalar records the kernels take."""
+    c, w, s, h = scene.clamp, scene.walls, scene.solver, scene.channel.h
+    rod = RodParams(scene.rod.segments, h, w.stiffness, w.stick_stiffness, w.mu,
+                    0.0 if math.isinf(c.alpha) else c.alpha, 0.0 if math.isinf(c.beta) else c.beta,
+                    math.isinf(c.alpha), math.isinf(c.beta), 1.0)
+    relax_params = RelaxParams(METHODS[s.method], MASSES[s.mass], s.dt, s.tol, s.max_iter, s.damping,
+                               5, 1.1, 0.5, 0.1, 0.99, 0.1 * h, 1.5)
+    return rod, relax_params
+
+
+@dataclass
+class _History:
+    """Friction history of the last accepted step: node x (L), wall friction (EI/L^2), theta_B, l, Delta_lA."""
+    x: np.ndarray
+    t: np.ndarray
+    theta_b: float
+    l: float
+    dlA: float
+
+
+@dataclass
+class _Equilibrium:
+    """A relaxed state at one length l, with the forces derived from it."""
+    q: np.ndarray
+    l: float
+    status: int
+    iterations: int
+    evaluations: int
+    residual: float
+    FA: float
+    PA: float
+    FB: float
+    PB: float
+    x: np.ndarray
+    y: np.ndarray
+    normal: np.ndarray
+    wall: np.ndarray
+    tfric: np.ndarray
+    slip: np.ndarray
+    xref: np.ndarray
+    tprev: np.ndarray
+    energy: float
+
+
+def _initial_shape(n: int, amplitude: float = 0.05) -> np.ndarray:
+    """First clamped-clamped buckling mode (upward), theta = a sin(2 pi s / l); scaled to length later."""
+    q = np.zeros(n + 1)
+    s = (np.arange(n) + 0.5) / n
+    q[:n] = amplitude * np.sin(2.0 * np.pi * s)
+    return q
+
+
+def _relax_at(q0, l, dlA, hist: _History, rod: RodParams, rp: RelaxParams) -> _Equilibrium:
+    """Relax at length l from the guess q0 and derive the end forces (see module docstring)."""
+    n = rod.n
+    xref, tprev, cref = np.empty(n + 1), np.empty(n + 1), np.empty(n + 1)
+    material_reference(hist.x, hist.t, hist.theta_b, n, hist.l, l, dlA - hist.dlA, xref, tprev, cref)
+    straight = l - rod.L <= STRAIGHT_TOL
+    q = np.zeros(n + 1) if straight else (q0.copy() if np.any(q0[:n]) else _initial_shape(n))
+    if straight:
+        status, iters, res, mux, muy, nev = CONVERGED, 0, 0.0, 0.0, 0.0, 0
+    else:
+        status, iters, res, mux, muy, nev = relax(q, l, rod, rp, xref, tprev)
+    x, y, normal, wall, tfric, slip, fy, e_bend, e_total = equilibrium_state(q, l, rod, xref, tprev)
+    j = np.arange(n + 1)
+    FB = (-e_bend - np.dot(fy, y) - np.dot(tfric, x - cref * j * l / n) + mux * x[n] + muy * y[n]) / l
+    FA = FB - np.dot(tfric, cref)
+    PA = mux - tfric.sum()
+    VB = muy if rod.rigid_y else rod.alpha * y[n]
+    PB = mux * math.cos(q[n]) + VB * math.sin(q[n])
+    if rod.mu > 0.0:
+        e_total += 0.5 * np.dot(tfric, tfric) / rod.k_stick
+    return _Equilibrium(q, l, status, iters, nev, res, FA, PA, FB, PB, x, y, normal, wall, tfric, slip,
+                        xref, tprev, e_total)
+
+
+def _straight(eq: _Equilibrium, force: float) -> _Equilibrium:
+    """A straight rod carrying the axial force ``force`` through (no wall contact, no moments)."""
+    eq.FA = eq.FB = eq.PA = eq.PB = force
+    return eq
+
+
+def _slip_search(trial: _Equilibrium, target, dlA, hist: _History, rod: RodParams, rp: RelaxParams):
+    """Find l with F_B(l) = target (= +-F_Bmax); returns (equilibrium, relaxations used).
+
+    F_B grows with l along a branch, and the root lies between the stuck trial and the last step's
+    length (nearly frozen shape while B slips), so: bracket from there, expanding away from the trial,
+    then Illinois regula falsi. An outward search that reaches l = L means a straight rod slipping
+    with F_Bmax below its buckling load.
+    """
+    tol = B_FORCE_RTOL * max(abs(target), 4.0 * math.pi ** 2)
+    L = rod.L
+    a = (trial.l, trial.FB - target, trial)       # the trial end
+    b = None                                      # the other end, once the sign changes
+    width = max(abs(trial.l - hist.l), 1e-9)
+    c = hist.l if hist.l != trial.l else trial.l - math.copysign(width, a[1])
+    for k in range(1, B_MAX_EVALS + 1):
+        if c <= L + STRAIGHT_TOL:
+            if a[1] > 0:       # still too much force at the straight limit
+                return _straight(_relax_at(trial.q, L, dlA, hist, rod, rp), target), k
+            c = L + 2 * STRAIGHT_TOL
+        guess = (b[2] if b is not None and abs(b[0] - c) < abs(a[0] - c) else a[2]).q
+        eq = _relax_at(guess, c, dlA, hist, rod, rp)
+        g = eq.FB - target
+        if eq.status != CONVERGED or abs(g) <= tol:
+            return eq, k
+        if b is None:
+            if (g > 0) == (a[1] > 0):             # no sign change yet: move on, doubling the step
+                a = (c, g, eq)
+                width *= 2.0
+                c = c - math.copysign(width, g)
+                continue
+            b = (c, g, eq)
+        elif (g > 0) == (b[1] > 0):
+            b = (c, g, eq)
+            a = (a[0], 0.5 * a[1], a[2])          # Illinois: halve the stale end
+        else:
+            a, b = b, (c, g, eq)
+        if abs(b[0] - a[0]) < 1e-14:
+            return eq, k
+        c = b[0] - b[1] * (b[0] - a[0]) / (b[1] - a[1])
+    raise RelaxationError(f"the slip search at B did not reach F_B = {target:g} in {B_MAX_EVALS} relaxations")
+
+
+def _schedule(scene: Scene) -> np.ndarray:
+    ld = scene.loading
+    up = ld.feed * np.arange(1, ld.steps + 1) / ld.steps
+    if not ld.unload:
+        return up
+    return np.concatenate([up, ld.feed * np.arange(ld.steps - 1, -1, -1) / ld.steps])
+
+
+def _compile(rod: RodParams, rp: RelaxParams) -> float:
+    """Compile (or load from the cache) the kernels on a small problem; returns the seconds it took."""
+    t0 = time.perf_counter()
+    small = rod._replace(n=16)
+    q = _initial_shape(16)
+    zeros = np.zeros(17)
+    relax(q, 1.001, small, rp._replace(max_iter=2), zeros, zeros)
+    equilibrium_state(q, 1.001, small, zeros, zeros)
+    material_reference(np.linspace(0, 1, 17), zeros, 0.0, 16, 1.0, 1.001, 0.001, zeros.copy(), zeros.copy(), zeros.copy())
+    return time.perf_counter() - t0
+
+
+def simulate(scene: Scene, progress: bool = False) -> Result:
+    """Run the load path of ``scene``; returns a :class:`~rodsim.result.Result`.
+
+    Raises :class:`~rodsim.errors.RelaxationError` (naming the step and the method) if a relaxation
+    diverges, or does not converge and ``solver.allow_unconverged`` is false.
+    """
+    rod, rp = kernel_params(scene)
+    compile_s = _compile(rod, rp)
+    n, L, FBmax, method = rod.n, rod.L, scene.clamp.FBmax, scene.solver.method
+    schedule = _schedule(scene)
+
+    hist = _History(np.linspace(0.0, L, n + 1), np.zeros(n + 1), 0.0, L, 0.0)
+    q = np.zeros(n + 1)
+    dlB = 0.0
+    rows, shapes = [], {k: [] for k in ("x", "y", "normal_force", "wall", "slipping", "theta_B", "B_slipping")}
+    work_A = wall_work = clamp_work = 0.0
+    FA_prev, dlA_prev = 0.0, 0.0
+    total_iters = total_evals = total_relax = 0
+
+    bar = None
+    if progress:
+        from tqdm import tqdm
+        bar = tqdm(total=len(schedule), desc="load steps", unit="step", leave=False)
+    t0 = time.perf_counter()
+    try:
+        for step, dlA in enumerate(schedule, start=1):
+            # 1. clamp B stuck
+            l_trial = L + dlA - dlB
+            if l_trial < L - STRAIGHT_TOL:          # stuck would stretch the rod: B slips inward, taut rod
+                eq = _straight(_relax_at(q, L, dlA, hist, rod, rp), -FBmax)
+                slipping, relaxations = True, 0
+            else:
+                eq = _relax_at(q, max(l_trial, L), dlA, hist, rod, rp)
+                relaxations = 1
+                if l_trial - L <= STRAIGHT_TOL:
+                    eq = _straight(eq, 0.0)
+                slipping = eq.status == CONVERGED and abs(eq.FB) > FBmax
+                # 2. clamp B slips: F_B = +-F_Bmax
+                if slipping:
+                    eq, k = _slip_search(eq, math.copysign(FBmax, eq.FB), dlA, hist, rod, rp)
+                    relaxations += k
+            total_relax += relaxations
+            if eq.status != CONVERGED:
+                message = (f"load step {step} (Delta_lA = {dlA:.6g}): relaxation with method '{method}' "
+                           f"{_STATUS.get(eq.status, 'failed')} after {eq.iterations} iterations "
+                           f"(residual {eq.residual:.3g}, tolerance {scene.solver.tol:g})")
+                if eq.status != MAX_ITER or not scene.solver.allow_unconverged:
+                    raise RelaxationError(message, step=step, method=method)
+            # 3. accept the step: advance the friction history
+            new_dlB = dlA - (eq.l - L)
+            clamp_work += FBmax * abs(new_dlB - dlB) if slipping and math.isfinite(FBmax) else 0.0
+            if rod.mu > 0.0:
+                trial = eq.tprev - rod.k_stick * (eq.x - eq.xref)
+                plastic = np.where(eq.slip, (np.abs(trial) - np.abs(eq.tfric)) / rod.k_stick, 0.0)
+                wall_work += float(np.dot(np.abs(eq.tfric), plastic))
+            work_A += 0.5 * (eq.FA + FA_prev) * (dlA - dlA_prev)
+            FA_prev, dlA_prev = eq.FA, dlA
+            dlB = new_dlB
+            hist = _History(eq.x, eq.tfric, float(eq.q[n]), eq.l, dlA)
+            q = eq.q
+            total_iters += eq.iterations
+            total_evals += eq.evaluations
+
+            regions = find_regions(eq.x, eq.y, eq.normal, eq.wall, eq.slip, rod.h, rod.mu,
+                                   scene.contact.line_length, scene.contact.gap_tol)
+            seg = np.hypot(np.diff(eq.x), np.diff(eq.y))
+            rows.append({
+                "step": step, "dlA": dlA, "dlB": dlB, "FA": eq.FA, "PA": eq.PA, "FB": eq.FB, "PB": eq.PB,
+                "pattern": pattern_label(regions), "B_state": "slipping" if slipping else "stuck",
+                "max_penetration": float(max(0.0, np.max(np.abs(eq.y)) - rod.h)),
+                "residual": eq.residual, "iterations": eq.iterations,
+                "converged": eq.status == CONVERGED, "relaxations": relaxations,
+                "max_strain": float(np.max(np.abs(seg / (eq.l / n) - 1.0))),
+                "energy": eq.energy, "work_A": work_A, "wall_work": wall_work, "clamp_work": clamp_work,
+                "n_regions": len(regions), "regions": ";".join(r.encode() for r in regions),
+            })
+            for key, value in (("x", eq.x), ("y", eq.y), ("normal_force", eq.normal), ("wall", eq.wall),
+                               ("slipping", eq.slip), ("theta_B", float(eq.q[n])), ("B_slipping", slipping)):
+                shapes[key].append(value)
+            if bar is not None:
+                bar.update(1)
+    finally:
+        if bar is not None:
+            bar.close()
+    solve_s = time.perf_counter() - t0
+
+    history = {k: np.array([r[k] for r in rows]) for k in rows[0]}
+    shape_arrays = {k: np.array(v) for k, v in shapes.items()}
+    stats = {"method": method, "mass": scene.solver.mass, "tol": scene.solver.tol,
+             "load_steps": len(rows), "relaxations": total_relax, "iterations": total_iters,
+             "force_evaluations": total_evals,
+             "iterations_per_step": total_iters / len(rows),
+             "unconverged_steps": int(np.sum(~history["converged"])),
+             "max_residual": float(np.max(history["residual"])),
+             "max_strain": float(np.max(history["max_strain"])),
+             "max_penetration": float(np.max(history["max_penetration"]))}
+    return Result(scene=scene, history=history, shapes=shape_arrays,
+                  transitions=transitions(history["step"], history["dlA"], history["FA"], list(history["pattern"])),
+                  timings={"compile_s": compile_s, "solve_s": solve_s}, solver_stats=stats)

@@ -1,0 +1,15 @@
+"""Independent theory for rodsim: the exact planar elastica and the small-deformation theory.
+
+Nondimensional: EI = 1, L = 1 (distance from the feed hole A to the clamp B); forces in EI/L^2,
+compression positive; walls y = +-h, the rod buckles toward +h first.
+
+    elastica_curve(h, dlA, alpha=inf, beta=inf, mu1=0.0, FBmax=inf, unload=False) -> TheoryCurve
+    linear_curve(h, dlA, alpha=inf, beta=inf) -> TheoryCurve
+    buckling_load(alpha=inf, beta=inf) -> float      (linear, elastic clamp)
+"""
+from .curve import NOT_COMPUTED, PATTERNS, TheoryCurve
+from .elastica import elastica_curve
+from .linear import buckling_load, characteristic, linear_curve
+
+__all__ = ["NOT_COMPUTED", "PATTERNS", "TheoryCurve", "buckling_load", "characteristic",
+           "elastica_curve", "linear_curve"]
