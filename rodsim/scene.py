@@ -16,6 +16,8 @@ from .errors import ScenarioError
 MIN_SEGMENTS = 16
 MAX_H = 0.2
 METHODS = ("fire", "kinetic", "viscous")
+SYMMETRIES = ("none", "mirror")
+DEFAULT_DT = {"fire": 1.0, "kinetic": 0.5, "viscous": 1.0}  # pseudo-time steps, in units of the banded mass
 MASSES = ("banded", "diagonal")
 
 
@@ -115,25 +117,32 @@ class Solver:
 
     method: ``fire`` (Bitzek et al. 2006), ``kinetic`` (kinetic damping) or ``viscous`` (adaptive viscous
     damping); mass: ``banded`` (stiffness-shaped fictitious mass) or ``diagonal`` (Gershgorin scaling);
-    tol: residual generalized force per unit length (EI/L^2); dt: pseudo-time step (FIRE: its maximum);
+    tol: residual generalized force per unit length (EI/L^2); dt: pseudo-time step (FIRE: its maximum;
+    0 = the method's default, :data:`DEFAULT_DT`);
     damping: viscous coefficient (0 = adaptive); max_iter: per relaxation; allow_unconverged: keep
-    going (flagging the step) instead of failing when a step does not converge.
+    going (flagging the step) instead of failing when a step does not converge; symmetry: ``none``, or
+    ``mirror`` to restrict the relaxation to shapes symmetric about x = L/2 (follows the symmetric branch
+    of a mirror-symmetric scene: rigid clamp, frictionless walls; the stability indicator tells whether
+    that branch is stable against asymmetric perturbations).
     """
     method: str = "fire"
     tol: float = 1e-7
-    dt: float = 1.0
+    dt: float = 0.0
     mass: str = "banded"
     damping: float = 0.0
     max_iter: int = 20000
     allow_unconverged: bool = False
+    symmetry: str = "none"
 
     def __post_init__(self):
         if self.method not in METHODS:
             raise ScenarioError(f"solver.method must be one of {', '.join(METHODS)}, got {self.method!r}")
+        if self.symmetry not in SYMMETRIES:
+            raise ScenarioError(f"solver.symmetry must be one of {', '.join(SYMMETRIES)}, got {self.symmetry!r}")
         if self.mass not in MASSES:
             raise ScenarioError(f"solver.mass must be one of {', '.join(MASSES)}, got {self.mass!r}")
         object.__setattr__(self, "tol", _number("solver.tol", self.tol, low=0.0, low_open=True))
-        object.__setattr__(self, "dt", _number("solver.dt", self.dt, low=0.0, low_open=True))
+        object.__setattr__(self, "dt", _number("solver.dt", self.dt, low=0.0))
         object.__setattr__(self, "damping", _number("solver.damping", self.damping, low=0.0))
         object.__setattr__(self, "max_iter", _number("solver.max_iter", self.max_iter, low=1, integer=True))
         if not isinstance(self.allow_unconverged, bool):
@@ -143,8 +152,9 @@ class Solver:
 @dataclass(frozen=True)
 class Contact:
     """Pattern classification: a contact region counts as a line when its flat length exceeds
-    ``line_length`` (L); nodes within ``gap_tol * h`` of a wall join neighbouring contacts into one region."""
-    line_length: float = 0.01
+    ``line_length`` (L), which must span at least 1.5 segments (a point contact spreads over at most
+    two or three nodes); nodes within ``gap_tol * h`` of a wall join neighbouring contacts into one region."""
+    line_length: float = 0.015
     gap_tol: float = 0.01
 
     def __post_init__(self):
@@ -170,11 +180,15 @@ class Scene:
     def __post_init__(self):
         n, h = self.rod.segments, self.channel.h
         ds = 1.0 / n
-        if ds > self.contact.line_length:
-            need = math.ceil(1.0 / self.contact.line_length)
+        if 1.5 * ds > self.contact.line_length:
+            need = math.ceil(1.5 / self.contact.line_length)
             raise ScenarioError(
                 f"rod.segments={n} too few to resolve contact.line_length={self.contact.line_length}: "
                 f"need rod.segments >= {need} (or a larger contact.line_length)")
+        if self.solver.symmetry == "mirror" and not (
+                math.isinf(self.clamp.alpha) and math.isinf(self.clamp.beta) and self.walls.mu == 0.0):
+            raise ScenarioError("solver.symmetry = 'mirror' needs a mirror-symmetric scene: clamp.alpha = "
+                                "clamp.beta = inf and walls.mu = 0")
         capacity = self.feed_capacity
         if self.loading.feed > capacity:
             raise ScenarioError(

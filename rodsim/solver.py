@@ -28,7 +28,7 @@ from .kernels.history import equilibrium_state, material_reference
 from .kernels.params import MASSES, METHODS, RelaxParams, RodParams
 from .kernels.relax import CONVERGED, DIVERGED, MAX_ITER, relax
 from .result import Result
-from .scene import Scene
+from .scene import DEFAULT_DT, Scene
 
 STRAIGHT_TOL = 1e-9     # l - L below this (L): the rod is straight (inextensible: F indeterminate)
 B_FORCE_RTOL = 1e-6     # |F_B - F_Bmax| tolerance of the slip search, relative to max(F_Bmax, 4 pi^2)
@@ -42,8 +42,9 @@ def kernel_params(scene: Scene) -> tuple[RodParams, RelaxParams]:
     rod = RodParams(scene.rod.segments, h, w.stiffness, w.stick_stiffness, w.mu,
                     0.0 if math.isinf(c.alpha) else c.alpha, 0.0 if math.isinf(c.beta) else c.beta,
                     math.isinf(c.alpha), math.isinf(c.beta), 1.0)
-    relax_params = RelaxParams(METHODS[s.method], MASSES[s.mass], s.dt, s.tol, s.max_iter, s.damping,
-                               5, 1.1, 0.5, 0.1, 0.99, 0.1 * h, 1.5)
+    dt = s.dt if s.dt > 0.0 else DEFAULT_DT[s.method]
+    relax_params = RelaxParams(METHODS[s.method], MASSES[s.mass], dt, s.tol, s.max_iter, s.damping,
+                               5, 1.1, 0.5, 0.1, 0.99, s.symmetry == "mirror", 0.1 * h, 1.5)
     return rod, relax_params
 
 
@@ -230,7 +231,7 @@ def simulate(scene: Scene, progress: bool = False) -> Result:
                 if eq.status != MAX_ITER or not scene.solver.allow_unconverged:
                     raise RelaxationError(message, step=step, method=method)
             # 3. accept the step: advance the friction history
-            new_dlB = dlA - (eq.l - L)
+            new_dlB = dlA - (eq.l - L) if slipping else dlB
             clamp_work += FBmax * abs(new_dlB - dlB) if slipping and math.isfinite(FBmax) else 0.0
             if rod.mu > 0.0:
                 trial = eq.tprev - rod.k_stick * (eq.x - eq.xref)

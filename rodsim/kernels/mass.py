@@ -32,8 +32,8 @@ def _add_term(b0, b1, b2, c, idx, a, m):
 
 
 @njit(cache=True)
-def assemble_banded(n, ds, rigid_rot, beta, rigid_y, alpha, normal, k_wall, b0, b1, b2):
-    """Assemble A (size n+1, z-variables) for the current contact set (nodes with normal > 0)."""
+def assemble_banded(n, ds, rigid_rot, beta, rigid_y, alpha, in_contact, k_wall, b0, b1, b2):
+    """Assemble A (size n+1, z-variables) for the contact set: nodes with ``in_contact > 0``."""
     for k in range(n + 1):
         b0[k] = 0.0
     for k in range(n):
@@ -80,7 +80,7 @@ def assemble_banded(n, ds, rigid_rot, beta, rigid_y, alpha, normal, k_wall, b0, 
     else:
         b0[n] += beta
     for j in range(1, n + 1):
-        if normal[j] > 0.0:
+        if in_contact[j] > 0.0:
             b0[j - 1] += k_wall
     if not rigid_y:
         b0[n - 1] += alpha
@@ -176,7 +176,7 @@ def quadratic_form(n, ds, mass, b0, b1, b2, minv_diag, v):
 
 
 @njit(cache=True)
-def diagonal_mass(n, ds, rigid_rot, beta, rigid_y, alpha, normal, k_wall, minv_diag):
+def diagonal_mass(n, ds, rigid_rot, beta, rigid_y, alpha, in_contact, k_wall, minv_diag):
     """Inverse Gershgorin masses in angle space (the ``diagonal`` option)."""
     kb = 1.0 / ds
     # bending: |row| sums of the tridiagonal hinge stiffness
@@ -192,7 +192,7 @@ def diagonal_mass(n, ds, rigid_rot, beta, rigid_y, alpha, normal, k_wall, minv_d
     acc = 0.0
     for i in range(n - 1, -1, -1):
         j = i + 1
-        kj = k_wall if normal[j] > 0.0 else 0.0
+        kj = k_wall if in_contact[j] > 0.0 else 0.0
         if j == n and not rigid_y:
             kj += alpha
         acc += kj * j

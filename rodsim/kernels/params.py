@@ -32,6 +32,7 @@ RelaxParams = namedtuple(
         "damping",    # viscous damping coefficient (0 = adaptive, Underwood 1983)
         # FIRE (Bitzek et al., PRL 97, 170201, 2006), their recommended values by default
         "fire_nmin", "fire_finc", "fire_fdec", "fire_alpha0", "fire_falpha",
+        "mirror",     # restrict to mirror-symmetric states about x = L/2 (theta_i = -theta_{n-1-i})
         "max_step",   # largest change of any angle in one iteration (rad); larger steps are scaled down
         "blowup",     # divergence guard: |theta| beyond this (rad) or non-finite state stops the relaxation
     ],

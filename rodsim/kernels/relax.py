@@ -18,6 +18,7 @@ from .mass import apply_inverse, assemble_banded, diagonal_mass, factor_banded, 
 CONVERGED, MAX_ITER, DIVERGED, CONSTRAINT_FAILED = 0, 1, 2, 3
 _CONSTRAINT_TOL = 1e-13   # |x_B - L|, |y_B| after projection, in L
 _NEWTON_ITERS = 30        # projection iterations before CONSTRAINT_FAILED
+_NEAR_WALL = 0.01          # nodes within this fraction of h from a wall get its stiffness in the mass
 
 
 @njit(cache=True)
@@ -78,6 +79,18 @@ def _restore(q, n, ds, L, k, mj, s_inv):
         for i in range(n + 1):
             q[i] -= mj[0, i] * nu0 + mj[1, i] * nu1
     return False
+
+
+@njit(cache=True)
+def _mirror(vec, n):
+    """Project on mirror-symmetric shapes about x = L/2: vec_i = -vec_{n-1-i} (and theta_B = 0)."""
+    for i in range(n // 2):
+        t = 0.5 * (vec[i] - vec[n - 1 - i])
+        vec[i] = t
+        vec[n - 1 - i] = -t
+    if n % 2 == 1:
+        vec[n // 2] = 0.0
+    vec[n] = 0.0
 
 
 @njit(cache=True)
@@ -156,6 +169,7 @@ def relax(q, l, p, r, xref, tprev):
     tfric = np.empty(n + 1)
     wall = np.empty(n + 1, dtype=np.int8)
     wall_prev = np.full(n + 1, np.int8(9))
+    near_wall = np.zeros(n + 1)
     slip = np.empty(n + 1, dtype=np.bool_)
     Q = np.empty(m)
     Q_prev = np.zeros(m)
@@ -163,6 +177,8 @@ def relax(q, l, p, r, xref, tprev):
     v = np.zeros(m)
     jac = np.zeros((2, m))
     mj = np.zeros((2, m))
+    mjr = np.zeros((2, m))
+    s_inv_r = np.zeros((2, 2))
     s_inv = np.zeros((2, 2))
     w = np.empty(m)
     u = np.empty(m)
@@ -186,6 +202,8 @@ def relax(q, l, p, r, xref, tprev):
     mu1 = 0.0
     n_eval = 0
 
+    if r.mirror:
+        _mirror(q, n)
     _scale_to_length(q, n, ds, p.L)
     for it in range(r.max_iter + 1):
         generalized_forces(q, l, p, xref, tprev, x, y, sn, cs, fx, fy, normal, wall, tfric, slip, Q)
@@ -196,17 +214,21 @@ def relax(q, l, p, r, xref, tprev):
                 finite = False
         if not finite:
             return DIVERGED, it, residual, mu0, mu1, n_eval
+        # the mass includes the wall stiffness of nodes touching or nearly touching a wall, so that
+        # a node does not switch between a soft and a stiff metric as it chatters on and off the wall
         changed = False
         for j in range(n + 1):
-            if wall[j] != wall_prev[j]:
+            near = np.int8(1) if abs(y[j]) > p.h * (1.0 - _NEAR_WALL) else np.int8(0)
+            if near != wall_prev[j]:
                 changed = True
-                wall_prev[j] = wall[j]
+                wall_prev[j] = near
+            near_wall[j] = 1.0 if near else 0.0
         if changed:
             if r.mass == 0:
-                assemble_banded(n, ds, p.rigid_rot, p.beta, p.rigid_y, p.alpha, normal, p.k_wall, b0, b1, b2)
+                assemble_banded(n, ds, p.rigid_rot, p.beta, p.rigid_y, p.alpha, near_wall, p.k_wall, b0, b1, b2)
                 factor_banded(b0, b1, b2, d, l1, l2)
             else:
-                diagonal_mass(n, ds, p.rigid_rot, p.beta, p.rigid_y, p.alpha, normal, p.k_wall, minv)
+                diagonal_mass(n, ds, p.rigid_rot, p.beta, p.rigid_y, p.alpha, near_wall, p.k_wall, minv)
         k = constraint_rows(n, ds, sn, cs, p.rigid_y, jac)
         for c in range(k):
             for i in range(m):
@@ -216,9 +238,23 @@ def relax(q, l, p, r, xref, tprev):
                 mj[c, i] = a[i]
         if not _schur(k, jac, mj, m, s_inv):
             return CONSTRAINT_FAILED, it, residual, mu0, mu1, n_eval
+        # the position correction: along M^-1 J^T, or (mirror) along its symmetric part for x_B only,
+        # y_B = 0 holding by symmetry
+        kr = 1 if r.mirror else k
+        for c in range(2):
+            for i in range(m):
+                mjr[c, i] = mj[c, i] if (c < kr) else 0.0
+        if r.mirror:
+            for i in range(m):
+                row[i] = mjr[0, i]
+            _mirror(row, n)
+            for i in range(m):
+                mjr[0, i] = row[i]
+        if not _schur(kr, jac, mjr, m, s_inv_r):
+            return CONSTRAINT_FAILED, it, residual, mu0, mu1, n_eval
         if it == 0:
             # the initial guess (previous load step at another length) may be off the manifold
-            if not _restore(q, n, ds, p.L, k, mj, s_inv):
+            if not _restore(q, n, ds, p.L, kr, mjr, s_inv_r):
                 return CONSTRAINT_FAILED, it, residual, mu0, mu1, n_eval
             wall_prev[:] = 9
             continue
@@ -230,6 +266,9 @@ def relax(q, l, p, r, xref, tprev):
         apply_inverse(n, ds, r.mass, d, l1, l2, minv, Q, a, w, u)
         _project_out(k, jac, mj, s_inv, m, a)
         _project_out(k, jac, mj, s_inv, m, v)
+        if r.mirror:
+            _mirror(a, n)
+            _mirror(v, n)
 
         if r.method == 0:  # FIRE
             power = 0.0
@@ -289,7 +328,9 @@ def relax(q, l, p, r, xref, tprev):
         for i in range(m):
             q_old[i] = q[i]
             q[i] += shrink * dt * v[i]
-        if not _restore(q, n, ds, p.L, k, mj, s_inv):
+        if r.mirror:
+            _mirror(q, n)
+        if not _restore(q, n, ds, p.L, kr, mjr, s_inv_r):
             # reject the step: back to the last point, at rest, with half the step
             for i in range(m):
                 q[i] = q_old[i]

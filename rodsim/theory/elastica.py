@@ -4,9 +4,10 @@ Frictionless walls: the state depends only on the length l = 1 + dlA - dlB insid
 Rigid clamp: free (closed form), symmetric point contact, symmetric line contact, up to the
 clamped-clamped buckling of the flat segment (P b^2 = 4 pi^2, where the computed range ends).
 Elastic clamp: free and off-centre point contact, up to the start of line contact (line contact
-with an elastic clamp is not computed). Wall friction mu1 > 0: point contact tracked
-incrementally (stick = rolling_point with the excess length e2 of the span beyond the contact
-frozen; slip = rolling_sliding_point with f = +-mu1 N), loading and unloading, up to line contact.
+with an elastic clamp is not computed). Wall friction (_friction, DRAFT, not reachable from the
+public entry): point contact tracked incrementally (stick = rolling_point with the excess length
+e2 of the span beyond the contact frozen; slip = rolling_sliding_point with f = +-mu1 N); its
+stick/slip switching gives inconsistent slip directions and is not validated.
 Friction capacity F_Bmax at B (frictionless walls only): B is stuck while F_B < F_Bmax; at
 F_B = F_Bmax the rod slides out with a frozen shape (dlB grows one to one with dlA).
 """
@@ -238,10 +239,8 @@ def elastica_curve(h: float, dlA, alpha: float = np.inf, beta: float = np.inf, m
     path = np.atleast_1d(np.asarray(dlA, dtype=float))
     if unload:
         path = np.r_[path, path[::-1][1:]]
-    if mu1 > 0:
-        if not np.isinf(FBmax):
-            raise NotImplementedError("clamp slip with wall friction is not computed")
-        rows, trans = _friction(h, path, ta, tb, mu1)
+    if mu1 > 0:  # _friction is a draft: its stick/slip switching is not validated yet
+        raise NotImplementedError("wall friction (mu1 > 0) is not validated yet")
     else:
         rows, trans = _frictionless(h, path, ta, tb, FBmax)
     return TheoryCurve(dlA=path, transitions=sorted(trans, key=lambda t: t["dlA"]) if mu1 == 0

@@ -241,6 +241,7 @@ def _elastic_table(h, ta, tb, n=400):
     xm = brentq(lambda x: mode[1] - k0 * np.sin(k0 * x) * mode[2] + k0 * np.cos(k0 * x) * mode[3],
                 max(xm - 0.01, 1e-6), min(xm + 0.01, 1.0))
     e_mode, u_mode = _span_integrals(k0, mode, 1.0)
+    u_mode += _spring_energy(_basis(k0, 1.0) @ mode, ta, tb)
     pts, xc, k = [], xm, k0
 
     def point_checks(kk, xc_guess):

@@ -61,7 +61,8 @@ def rigid_free(dlA: float) -> State:
     K, E, s = _wave(m)
     P, kap = 16 * s**2, 8 * np.sqrt(m) * s
     FA = P - kap**2 / 2
-    return State(FA, P, kap, FA, P, 32 * s * (E - (1 - m) * K), "none", ymax=np.sqrt(m) / s)
+    return State(FA, P, kap, FA, P, 32 * s * (E - (1 - m) * K), "none", ymax=np.sqrt(m) / s,
+                 z=np.array([kap, P, 0.0]))
 
 
 def rigid_first_contact(h: float) -> float:
@@ -96,19 +97,24 @@ def _sym_point_state(z, l, h, res, label):
 def point_to_line(h, z0) -> tuple[float, State]:
     """Symmetric point contact whose contact curvature vanishes. H conservation gives
     |kappa_c| = |kappa_A|, so the event is kappa_A = 0 (a simple root, unlike kappa_c = 0):
-    unknowns (P, Q, l)."""
+    unknowns (P, Q, l); conditions x = 1/2, y = h and m = 0 at l/2 (theta = 0 follows, as in
+    _sym_line_res)."""
     def fun(zz):
-        return _sym_point_res(np.r_[0.0, zz[:2]], zz[2], h)[0]
+        r, c = _sym_point_res(np.r_[0.0, zz[:2]], zz[2], h)
+        return np.array([r[0], r[1], c[3]])
     z, res, ok = newton(fun, z0)
     return z[2] - 1, _sym_point_state(np.r_[0.0, z[:2]], z[2], h, res, "rolling_sliding_point")
 
 
 def _sym_line_res(z, l, h):
-    """Free span [0, s1] ending flat on the wall. kappa_A = 0 exactly (H = -P on the flat segment),
-    which makes m(s1) = 0 automatic; unknowns z = (P, Q, s1)."""
+    """Free span [0, s1] ending flat on the wall; unknowns z = (P, Q, s1).
+
+    kappa_A = 0 exactly (H = -P on the flat segment). theta(s1) = 0 is a double root in s1 there
+    (theta' = m = 0), so the simple condition m(s1) = 0 is imposed instead: with H = -P it means
+    theta(s1) = 0 or the mid-span inflection angle, which y(s1) = h excludes."""
     P, Q, s1 = z[:3]
     c = span([0, 0, 0, 0.0, 0], P, Q, s1)
-    return np.array([c[1] - h, c[2], s1 - c[0] - (l - 1) / 2]), c
+    return np.array([c[1] - h, c[3], s1 - c[0] - (l - 1) / 2]), c
 
 
 def sym_line(l, h, z0, label="sliding_line") -> State:
@@ -123,9 +129,9 @@ def _sym_line_state(z, l, h, res, label):
     c = _sym_line_res(z, l, h)[1]
     ymax = max_abs_y([([0, 0, 0, 0.0, 0], P, Q, s1)])
     b = 1 - 2 * c[0]
-    return State(P, P, 0.0, P, P, 2 * c[4], label, (c[0], 1 - c[0]), (-Q, -Q), res=res,
-                 ymax=max(ymax, h), z=z, info={"flat": b, "sb": P * b**2 - 4 * np.pi**2,
-                                               "curv_end": c[3]})
+    return State(P, P, 0.0, P, P, 2 * c[4], label, (c[0], 1 - c[0]), (-Q, -Q),
+                 res=max(res, abs(c[2])), ymax=max(ymax, h), z=z,
+                 info={"flat": b, "sb": P * b**2 - 4 * np.pi**2, "theta_end": c[2]})
 
 
 def secondary_buckling(h, z0) -> tuple[float, State]:

@@ -1,0 +1,103 @@
+import numpy as np
+import pytest
+
+from rodsim.theory import elastica_curve, linear_curve
+from rodsim.theory import patterns as pt
+
+PI = np.pi
+H = 0.05
+
+
+@pytest.fixture(scope="module")
+def rigid_curve():
+    return elastica_curve(H, np.linspace(0, 4.6, 24) * H**2)
+
+
+def test_closed_form_free_branch_matches_shooting():
+    s = pt.rigid_free(0.02)
+    g = pt.gen_free(1.02, 1.0, 1.0, s.z)
+    assert g.res < 1e-10
+    assert g.PA == pytest.approx(s.PA, rel=1e-9) and g.kappaA == pytest.approx(s.kappaA, rel=1e-9)
+    assert g.U == pytest.approx(s.U, rel=1e-9) and g.ymax == pytest.approx(s.ymax, rel=1e-7)
+
+
+def test_every_state_is_checked(rigid_curve):
+    c = rigid_curve
+    ok = c.pattern != "not_computed"
+    assert np.all(c.residual[ok] < 1e-9)
+    assert np.all(c.penetration[ok] <= 1e-9 * H)
+    assert np.all(np.nan_to_num(c.contact_N[ok], nan=0.0) >= 0)
+    assert np.allclose(c.FA[ok], c.FB[ok])  # frictionless: Hamiltonian conserved
+
+
+def test_hamiltonian_relations(rigid_curve):
+    c = rigid_curve
+    line = c.pattern == "sliding_line"
+    assert line.sum() >= 3 and np.allclose(c.FA[line], c.PA[line])  # kappa_A = 0 in line contact
+    free = c.pattern == "none"
+    assert np.allclose(c.FA[free], c.PA[free] - c.kappaA[free] ** 2 / 2)
+
+
+@pytest.mark.parametrize("ab", [(np.inf, np.inf), (500.0, 20.0)])
+def test_energy_identity_FA_is_dU_ddlA(ab):
+    """F_A = dU/d(dlA) (U includes the clamp springs): checks F_A = P_A - kappa_A^2/2."""
+    d = np.array([1.5, 2.7, 2.9, 3.6, 4.3]) * H**2
+    eps = 1e-5 * H**2
+    up, dn, mid = (elastica_curve(H, d + s, *ab) for s in (eps, -eps, 0.0))
+    ok = np.isfinite(up.energy) & np.isfinite(dn.energy) & np.isfinite(mid.FA)
+    assert ok.sum() >= 3
+    dU = (up.energy - dn.energy) / (2 * eps)
+    assert np.allclose(dU[ok], mid.FA[ok], rtol=1e-6)
+    assert not np.allclose(dU[ok], mid.PA[ok], rtol=1e-3) or ab[0] == np.inf
+
+
+def test_linear_limit_h_001():
+    h = 0.01
+    d = np.linspace(0.2, 4.4, 15) * h**2
+    e, li = elastica_curve(h, d), linear_curve(h, d)
+    ok = np.isfinite(e.FA) & np.isfinite(li.FA)
+    assert ok.sum() == d.size
+    assert np.max(np.abs(e.FA / li.FA - 1)) < 0.01
+    for ev in ("first_contact", "point_to_line", "secondary_buckling"):
+        te, tl = e.transition(ev), li.transition(ev)
+        assert te["dlA"] == pytest.approx(tl["dlA"], rel=0.01)
+        assert te["FA"] == pytest.approx(tl["FA"], rel=0.01)
+
+
+def test_departure_from_linear_theory_at_h_01():
+    """Documented departure at h = 0.1: the elastica's transitions fall below the linear loads
+    (first contact F_A about -7%, point -> line -7%, secondary buckling -11%)."""
+    h = 0.1
+    e, li = elastica_curve(h, [0.0]), linear_curve(h, [0.0])
+    rel = {ev: e.transition(ev)["FA"] / li.transition(ev)["FA"] - 1
+           for ev in ("first_contact", "point_to_line", "secondary_buckling")}
+    print({k: round(v, 4) for k, v in rel.items()})
+    assert all(-0.15 < v < -0.03 for v in rel.values())
+
+
+def test_elastic_clamp_first_contact_tends_to_linear():
+    h = 0.01
+    e = elastica_curve(h, [0.0], 500.0, 20.0)
+    li = linear_curve(h, [0.0], 500.0, 20.0)
+    for ev in ("first_contact", "point_to_line"):
+        assert e.transition(ev)["FA"] == pytest.approx(li.transition(ev)["FA"], rel=0.01)
+        assert e.transition(ev)["dlA"] == pytest.approx(li.transition(ev)["dlA"], rel=0.01)
+
+
+def test_elastic_clamp_off_centre_contact():
+    c = elastica_curve(H, np.linspace(2.5, 5.0, 6) * H**2, 500.0, 20.0)
+    pc = c.pattern == "rolling_sliding_point"
+    assert pc.sum() >= 4
+    assert np.all(np.abs(c.contact_x[pc, 0] - 0.5) > 1e-3)
+    assert np.allclose(c.FA[pc], c.FB[pc], rtol=1e-9)
+    assert np.all(c.penetration[pc] <= 1e-9 * H) and np.all(c.residual[pc] < 1e-9)
+
+
+def test_protrusion_plateau():
+    FBmax = 120.0
+    c = elastica_curve(H, np.linspace(0, 4.0, 30) * H**2, FBmax=FBmax)
+    slip = c.dlB > 0
+    assert slip.sum() >= 5
+    assert np.allclose(c.FA[slip][1:], FBmax)
+    assert np.allclose(np.diff(c.dlB[slip][1:]), np.diff(c.dlA[slip][1:]))
+    assert np.all(c.FA[~slip] <= FBmax + 1e-9)
