@@ -53,7 +53,7 @@ class _Path:
         d1, s1 = pt.gen_point_event(h, ta, tb, ("free",), z0, "contact")
         self.z_contact = s1.z
         # continue the point contact until kappa_A changes sign, then locate kappa_A = 0
-        z, d, step = s1.z, d1, 0.05 * h**2
+        z, d, step = s1.z, d1, 0.25 * h**2
         while True:
             s = pt.gen_point(1 + d + step, h, ta, tb, ("free",), z, "rolling_sliding_point")
             if s.kappaA < 0 or s.cN[0] < 0 or d > 20 * h**2:
@@ -158,7 +158,7 @@ def _protrusion_excess(path, FBmax):
     Fcr = path.state(1e-12 * path.h**2).FA
     if FBmax <= Fcr:
         return 0.0
-    es = np.linspace(0, path.limits()[-1], 200)[1:]
+    es = np.linspace(0, path.limits()[-1], 41)[1:]
     F = np.array([path.state(e).FA for e in es])
     j = np.flatnonzero(F >= FBmax)
     if j.size == 0:

@@ -88,8 +88,8 @@ def _span_integrals(k, coef, length):
     return float(w @ d1**2), float(w @ d2**2)
 
 
-def _left_span(k, x1, h, curv=None):
-    """Span [0, x1]: y(0)=y'(0)=0, y(x1)=h, y'(x1)=0 (curv=None) -> coefficients; 4x4 solve."""
+def _left_span(k, x1, h):
+    """Span [0, x1]: y(0)=y'(0)=0, y(x1)=h, y'(x1)=0 -> coefficients; 4x4 solve."""
     a0, a1 = _basis(k, 0.0), _basis(k, x1)
     return np.linalg.solve(np.array([a0[0], a0[1], a1[0], a1[1]]), [0, 0, h, 0])
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 from scipy.integrate import solve_ivp
-from scipy.optimize import root
+from scipy.optimize import minimize_scalar, root
 
 RTOL, ATOL = 1e-11, 1e-13  # integrator tolerances
 XTOL = 1e-13  # Newton (hybr) tolerance on the unknowns
@@ -44,13 +44,20 @@ def newton(fun, z0):
 
 
 def max_abs_y(pieces):
-    """max |y| over a piecewise solution: list of (u0, P, Q, length)."""
+    """max |y| over a piecewise solution: list of (u0, P, Q, length); sampled, then the largest
+    sample refined by a bounded 1-D search on the dense output."""
     ymax = 0.0
     for u0, P, Q, length in pieces:
         end, sol = span(u0, P, Q, length, dense=True)
         ymax = max(ymax, abs(u0[1]), abs(end[1]))
-        if sol is not None:
-            ymax = max(ymax, np.max(np.abs(sol.sol(np.linspace(0, length, N_SAMPLE))[1])))
+        if sol is None:
+            continue
+        s = np.linspace(0, length, N_SAMPLE)
+        i = int(np.argmax(np.abs(sol.sol(s)[1])))
+        lo, hi = s[max(i - 1, 0)], s[min(i + 1, N_SAMPLE - 1)]
+        r = minimize_scalar(lambda t: -abs(sol.sol(t)[1]), bounds=(lo, hi), method="bounded",
+                            options={"xatol": 1e-12 * length})
+        ymax = max(ymax, -r.fun)
     return ymax
 
 

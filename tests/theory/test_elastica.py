@@ -43,12 +43,13 @@ def test_energy_identity_FA_is_dU_ddlA(ab):
     """F_A = dU/d(dlA) (U includes the clamp springs): checks F_A = P_A - kappa_A^2/2."""
     d = np.array([1.5, 2.7, 2.9, 3.6, 4.3]) * H**2
     eps = 1e-5 * H**2
-    up, dn, mid = (elastica_curve(H, d + s, *ab) for s in (eps, -eps, 0.0))
-    ok = np.isfinite(up.energy) & np.isfinite(dn.energy) & np.isfinite(mid.FA)
+    c = elastica_curve(H, np.concatenate([d + eps, d - eps, d]), *ab)  # one call: one continuation
+    U_up, U_dn, FA, PA = c.energy[:5], c.energy[5:10], c.FA[10:], c.PA[10:]
+    ok = np.isfinite(U_up) & np.isfinite(U_dn) & np.isfinite(FA)
     assert ok.sum() >= 3
-    dU = (up.energy - dn.energy) / (2 * eps)
-    assert np.allclose(dU[ok], mid.FA[ok], rtol=1e-6)
-    assert not np.allclose(dU[ok], mid.PA[ok], rtol=1e-3) or ab[0] == np.inf
+    dU = (U_up - U_dn) / (2 * eps)
+    assert np.allclose(dU[ok], FA[ok], rtol=1e-6)
+    assert np.max(np.abs(dU[ok] / PA[ok] - 1)) > 1e-3  # P_A alone would fail the identity
 
 
 def test_linear_limit_h_001():

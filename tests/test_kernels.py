@@ -1,0 +1,111 @@
+"""Each kernel alone: forces are minus the gradient of the energy, the mass solves are exact."""
+import numpy as np
+import pytest
+
+from rodsim.kernels.forces import generalized_forces
+from rodsim.kernels.mass import apply_inverse, assemble_banded, diagonal_mass, factor_banded
+from rodsim.kernels.params import RodParams
+
+N = 24
+
+
+def _params(rigid=True, alpha=0.0, beta=0.0, mu=0.0):
+    return RodParams(N, 0.05, 1e4, 1e4, mu, alpha, beta, rigid, rigid, 1.0)
+
+
+def _energy_and_forces(q, l, p):
+    n = p.n
+    arrays = [np.empty(n + 1), np.empty(n + 1), np.empty(n), np.empty(n), np.empty(n + 1), np.empty(n + 1),
+              np.empty(n + 1), np.empty(n + 1, np.int8), np.empty(n + 1), np.empty(n + 1, np.bool_)]
+    Q = np.empty(n + 1)
+    zeros = np.zeros(n + 1)
+    e = generalized_forces(q, l, p, zeros, zeros, *arrays, Q)
+    return e, Q
+
+
+@pytest.mark.parametrize("rigid", [True, False])
+def test_forces_are_minus_energy_gradient(rigid):
+    rng = np.random.default_rng(1)
+    p = _params(rigid, alpha=30.0, beta=5.0)
+    s = (np.arange(N) + 0.5) / N
+    q = 0.2 * np.sin(2 * np.pi * s) + 0.02 * rng.standard_normal(N + 1)[:N]
+    q = np.append(q, 0.0 if rigid else 0.05)
+    e0, Q = _energy_and_forces(q, 1.01, p)
+    y = np.cumsum(np.sin(q[:N])) * 1.01 / N
+    assert np.max(np.abs(y)) > p.h, "the test shape must touch a wall"
+    eps = 1e-7
+    for i in range(N + (0 if rigid else 1)):
+        dq = np.zeros(N + 1)
+        dq[i] = eps
+        grad = (_energy_and_forces(q + dq, 1.01, p)[0] - _energy_and_forces(q - dq, 1.01, p)[0]) / (2 * eps)
+        assert Q[i] == pytest.approx(-grad, rel=1e-5, abs=1e-6)
+
+
+def test_bending_of_a_circular_arc():
+    """Constant turning angle: every interior hinge carries the moment EI * kappa."""
+    p = _params()
+    kappa = 2.0
+    l = 1.0
+    ds = l / N
+    q = np.append(kappa * ds * (np.arange(N) + 0.5), 0.0)
+    _, Q = _energy_and_forces(q, l, p._replace(h=10.0))
+    # interior hinges balance: Q_i = M_{i+1} - M_i = 0
+    assert np.allclose(Q[1:N - 1], 0.0, atol=1e-10)
+    # at A the half-cell spring (2 theta_0 / ds = kappa) balances the first interior hinge
+    assert Q[0] == pytest.approx(0.0, abs=1e-10)
+    assert np.max(np.abs(Q[:N - 1])) < 1e-10 < abs(Q[N - 1])  # the clamp (theta_B = 0) does not
+
+
+def _dense_mass(p, l, near):
+    n = p.n
+    ds = l / n
+    b0, b1, b2 = np.empty(n + 1), np.empty(n + 1), np.empty(n + 1)
+    assemble_banded(n, ds, p.rigid_rot, p.beta, p.rigid_y, p.alpha, near, p.k_wall, b0, b1, b2)
+    A = np.diag(b0) + np.diag(b1[:n], 1) + np.diag(b1[:n], -1) + np.diag(b2[:n - 1], 2) + np.diag(b2[:n - 1], -2)
+    C = np.zeros((n + 1, n + 1))
+    C[:n, :n] = ds * np.tril(np.ones((n, n)))
+    C[n, n] = 1.0
+    return C.T @ A @ C, (b0, b1, b2)
+
+
+@pytest.mark.parametrize("rigid", [True, False])
+def test_banded_mass_is_the_linearized_stiffness_and_solves_exactly(rigid):
+    p = _params(rigid, alpha=30.0, beta=5.0)
+    l = 1.0
+    near = np.zeros(N + 1)
+    near[[5, 6, 12]] = 1.0
+    M, (b0, b1, b2) = _dense_mass(p, l, near)
+    # the bending part equals the Hessian of the bending energy at q = 0 (plus the contact springs)
+    q0 = np.zeros(N + 1)
+    H = np.empty((N + 1, N + 1))
+    eps = 1e-6
+    for i in range(N + 1):
+        dq = np.zeros(N + 1)
+        dq[i] = eps
+        H[:, i] = -(_energy_and_forces(q0 + dq, l, p._replace(h=10.0))[1] - _energy_and_forces(q0 - dq, l, p._replace(h=10.0))[1]) / (2 * eps)
+    ds = l / N
+    C = ds * np.tril(np.ones((N, N)))
+    contact = C.T @ np.diag(near[1:] * p.k_wall + (0 if rigid else np.r_[np.zeros(N - 1), p.alpha])) @ C
+    expected = H.copy()
+    expected[:N, :N] += contact - (0 if rigid else C.T @ np.diag(np.r_[np.zeros(N - 1), p.alpha]) @ C)
+    if rigid:
+        expected[N, N] = 1.0
+    assert np.allclose(M, expected, rtol=1e-6, atol=1e-6 * np.abs(M).max())
+    d, l1, l2 = np.empty(N + 1), np.empty(N + 1), np.empty(N + 1)
+    factor_banded(b0, b1, b2, d, l1, l2)
+    v = np.random.default_rng(2).standard_normal(N + 1)
+    out, w, u = np.empty(N + 1), np.empty(N + 1), np.empty(N + 1)
+    apply_inverse(N, ds, 0, d, l1, l2, np.empty(N + 1), v, out, w, u)
+    assert np.allclose(M @ out, v, rtol=1e-8, atol=1e-8 * np.abs(v).max())
+
+
+def test_diagonal_mass_bounds_the_spectrum():
+    """Gershgorin masses: every eigenvalue of M_diag^-1 K is at most 1."""
+    p = _params(False, alpha=30.0, beta=5.0)
+    near = np.zeros(N + 1)
+    near[[5, 6, 12]] = 1.0
+    M, _ = _dense_mass(p, 1.0, near)
+    minv = np.empty(N + 1)
+    diagonal_mass(N, 1.0 / N, p.rigid_rot, p.beta, p.rigid_y, p.alpha, near, p.k_wall, minv)
+    ev = np.linalg.eigvals(np.diag(np.sqrt(minv)) @ M @ np.diag(np.sqrt(minv)))
+    assert ev.real.max() <= 1.0 + 1e-12
