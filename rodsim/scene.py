@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 from dataclasses import dataclass, field
 
 from .errors import ScenarioError
@@ -22,13 +23,13 @@ MASSES = ("banded", "diagonal")
 
 
 def _number(name, value, *, low=None, low_open=False, allow_inf=False, integer=False):
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise ScenarioError(f"{name} must be a number, got {value!r}")
     if math.isnan(value):
         raise ScenarioError(f"{name} must not be NaN")
     if math.isinf(value) and not (allow_inf and value > 0):
         raise ScenarioError(f"{name} must be finite, got {value!r}")
-    if integer and not (isinstance(value, int) or float(value).is_integer()):
+    if integer and not (isinstance(value, numbers.Integral) or float(value).is_integer()):
         raise ScenarioError(f"{name} must be an integer, got {value!r}")
     if low is not None and (value <= low if low_open else value < low):
         raise ScenarioError(f"{name} must be {'>' if low_open else '>='} {low}, got {value!r}")

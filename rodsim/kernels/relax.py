@@ -18,6 +18,7 @@ from .mass import apply_inverse, assemble_banded, diagonal_mass, factor_banded, 
 CONVERGED, MAX_ITER, DIVERGED, CONSTRAINT_FAILED = 0, 1, 2, 3
 _CONSTRAINT_TOL = 1e-13   # |x_B - L|, |y_B| after projection, in L
 _NEWTON_ITERS = 30        # projection iterations before CONSTRAINT_FAILED
+_FIRE_DT_FLOOR = 1e-3      # FIRE never shrinks its step below this fraction of dt_max
 _NEAR_WALL = 0.01          # nodes within this fraction of h from a wall get its stiffness in the mass
 
 
@@ -263,6 +264,8 @@ def relax(q, l, p, r, xref, tprev):
             return CONVERGED, it, residual, mu0, mu1, n_eval
         if it == r.max_iter:
             break
+        if r.mirror:  # drop the even part of Q: the vertical end reaction, which does no work here
+            _mirror(Q, n)
         apply_inverse(n, ds, r.mass, d, l1, l2, minv, Q, a, w, u)
         _project_out(k, jac, mj, s_inv, m, a)
         _project_out(k, jac, mj, s_inv, m, v)
@@ -290,7 +293,7 @@ def relax(q, l, p, r, xref, tprev):
             else:
                 for i in range(m):
                     v[i] = 0.0
-                dt *= r.fire_fdec
+                dt = max(dt * r.fire_fdec, _FIRE_DT_FLOOR * r.dt)
                 alpha_mix = r.fire_alpha0
                 n_pos = 0
             for i in range(m):
