@@ -21,7 +21,7 @@ import numpy as np
 
 HISTORY_COLUMNS = ["step", "dlA", "dlB", "FA", "PA", "FB", "PB", "pattern", "B_state", "max_penetration",
                    "residual", "iterations", "converged", "relaxations", "max_strain", "energy", "work_A",
-                   "wall_work", "clamp_work", "n_regions", "regions"]
+                   "wall_work", "clamp_work", "asymmetry", "jump", "stability", "n_regions", "regions"]
 
 
 def _jsonable(value):

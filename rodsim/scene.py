@@ -124,7 +124,8 @@ class Solver:
     going (flagging the step) instead of failing when a step does not converge; symmetry: ``none``, or
     ``mirror`` to restrict the relaxation to shapes symmetric about x = L/2 (follows the symmetric branch
     of a mirror-symmetric scene: rigid clamp, frictionless walls; the stability indicator tells whether
-    that branch is stable against asymmetric perturbations).
+    that branch is stable against asymmetric perturbations); stability: compute the stability indicator
+    of every step (rodsim.stability; costs about 2n force evaluations and an n x n eigenproblem a step).
     """
     method: str = "fire"
     tol: float = 1e-7
@@ -134,6 +135,7 @@ class Solver:
     max_iter: int = 20000
     allow_unconverged: bool = False
     symmetry: str = "none"
+    stability: bool = False
 
     def __post_init__(self):
         if self.method not in METHODS:
@@ -146,6 +148,8 @@ class Solver:
         object.__setattr__(self, "dt", _number("solver.dt", self.dt, low=0.0))
         object.__setattr__(self, "damping", _number("solver.damping", self.damping, low=0.0))
         object.__setattr__(self, "max_iter", _number("solver.max_iter", self.max_iter, low=1, integer=True))
+        if not isinstance(self.stability, bool):
+            raise ScenarioError(f"solver.stability must be true or false, got {self.stability!r}")
         if not isinstance(self.allow_unconverged, bool):
             raise ScenarioError(f"solver.allow_unconverged must be true or false, got {self.allow_unconverged!r}")
 

@@ -29,7 +29,9 @@ from .kernels.params import MASSES, METHODS, RelaxParams, RodParams
 from .kernels.relax import CONVERGED, DIVERGED, MAX_ITER, relax
 from .result import Result
 from .scene import DEFAULT_DT, Scene
+from .stability import stability_margin
 
+JUMP_FRACTION = 0.25    # a load step that moves some node by more than this fraction of h is a jump
 STRAIGHT_TOL = 1e-9     # l - L below this (L): the rod is straight (inextensible: F indeterminate)
 B_FORCE_RTOL = 1e-6     # |F_B - F_Bmax| tolerance of the slip search, relative to max(F_Bmax, 4 pi^2)
 B_MAX_EVALS = 40        # relaxations allowed in one slip search
@@ -80,6 +82,7 @@ class _Equilibrium:
     xref: np.ndarray
     tprev: np.ndarray
     energy: float
+    mu: tuple
 
 
 def _initial_shape(n: int, amplitude: float = 0.05) -> np.ndarray:
@@ -111,7 +114,7 @@ def _relax_at(q0, l, dlA, hist: _History, rod: RodParams, rp: RelaxParams) -> _E
     if rod.mu > 0.0:
         e_total += 0.5 * np.dot(tfric, tfric) / rod.k_stick
     return _Equilibrium(q, l, status, iters, nev, res, FA, PA, FB, PB, x, y, normal, wall, tfric, slip,
-                        xref, tprev, e_total)
+                        xref, tprev, e_total, (mux, muy))
 
 
 def _straight(eq: _Equilibrium, force: float) -> _Equilibrium:
@@ -245,6 +248,9 @@ def simulate(scene: Scene, progress: bool = False) -> Result:
             total_iters += eq.iterations
             total_evals += eq.evaluations
 
+            jump = bool(rows) and float(np.max(np.abs(eq.y - shapes["y"][-1]))) > JUMP_FRACTION * rod.h
+            stability = (stability_margin(eq.q, eq.l, rod, eq.xref, eq.tprev, *eq.mu)
+                         if scene.solver.stability and eq.l - L > STRAIGHT_TOL else math.nan)
             regions = find_regions(eq.x, eq.y, eq.normal, eq.wall, eq.slip, rod.h, rod.mu,
                                    scene.contact.line_length, scene.contact.gap_tol)
             seg = np.hypot(np.diff(eq.x), np.diff(eq.y))
@@ -256,6 +262,8 @@ def simulate(scene: Scene, progress: bool = False) -> Result:
                 "converged": eq.status == CONVERGED, "relaxations": relaxations,
                 "max_strain": float(np.max(np.abs(seg / (eq.l / n) - 1.0))),
                 "energy": eq.energy, "work_A": work_A, "wall_work": wall_work, "clamp_work": clamp_work,
+                "asymmetry": float(np.max(np.abs(eq.y - eq.y[::-1])) / rod.h), "jump": jump,
+                "stability": stability,
                 "n_regions": len(regions), "regions": ";".join(r.encode() for r in regions),
             })
             for key, value in (("x", eq.x), ("y", eq.y), ("normal_force", eq.normal), ("wall", eq.wall),
@@ -277,7 +285,10 @@ def simulate(scene: Scene, progress: bool = False) -> Result:
              "unconverged_steps": int(np.sum(~history["converged"])),
              "max_residual": float(np.max(history["residual"])),
              "max_strain": float(np.max(history["max_strain"])),
-             "max_penetration": float(np.max(history["max_penetration"]))}
+             "max_penetration": float(np.max(history["max_penetration"])),
+             "jumps": [{"step": int(history["step"][k]), "dlA": float(history["dlA"][k]),
+                        "FA_before": float(history["FA"][k - 1]), "FA_after": float(history["FA"][k])}
+                       for k in np.flatnonzero(history["jump"])]}
     return Result(scene=scene, history=history, shapes=shape_arrays,
                   transitions=transitions(history["step"], history["dlA"], history["FA"], list(history["pattern"])),
                   timings={"compile_s": compile_s, "solve_s": solve_s}, solver_stats=stats)

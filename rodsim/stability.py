@@ -1,0 +1,58 @@
+"""Stability indicator of an equilibrium: the lowest eigenvalue of the constrained stiffness.
+
+``lambda_min`` of ``Z^T H Z v = lambda Z^T M Z v``, with H the Hessian of the Lagrangian
+``E + mu_x (x_B - L) + mu_y y_B`` (finite differences of the generalized forces, symmetrized: wall
+friction makes it slightly non-symmetric), Z a basis of the constraint tangent space and M the banded
+fictitious mass (the stiffness without axial load). Dimensionless: about 1 for a state held firmly by
+bending and walls, 0 at a bifurcation or limit point, negative when the state is unstable. It is
+computed on the full space even for a mirror-restricted run, so it tells whether the symmetric branch
+is stable against asymmetric perturbations. Cost: 2n force evaluations and a dense n x n eigenproblem.
+"""
+from __future__ import annotations
+
+import numpy as np
+import scipy.linalg
+
+from .kernels.forces import generalized_forces
+from .kernels.mass import assemble_banded
+from .kernels.params import RodParams
+
+_FD_STEP = 1e-7      # rad, central differences of the generalized forces
+
+
+def _forces(q, l, p: RodParams, xref, tprev):
+    n = p.n
+    work = [np.empty(n + 1), np.empty(n + 1), np.empty(n), np.empty(n), np.empty(n + 1), np.empty(n + 1),
+            np.empty(n + 1), np.empty(n + 1, np.int8), np.empty(n + 1), np.empty(n + 1, np.bool_)]
+    Q = np.empty(n + 1)
+    generalized_forces(q, l, p, xref, tprev, *work, Q)
+    return Q, work[1], work[6]
+
+
+def stability_margin(q, l, p: RodParams, xref, tprev, mu_x: float, mu_y: float) -> float:
+    """lambda_min of the constrained, mass-normalized stiffness at the equilibrium (q, l)."""
+    n = p.n
+    ds = l / n
+    dof = n if p.rigid_rot else n + 1
+    _, y, normal = _forces(q, l, p, xref, tprev)
+    H = np.empty((dof, dof))
+    for i in range(dof):
+        dq = np.zeros(n + 1)
+        dq[i] = _FD_STEP
+        H[:, i] = -(_forces(q + dq, l, p, xref, tprev)[0][:dof] - _forces(q - dq, l, p, xref, tprev)[0][:dof]) / (2 * _FD_STEP)
+    H = 0.5 * (H + H.T)
+    H[np.arange(n), np.arange(n)] -= ds * (mu_x * np.cos(q[:n]) + mu_y * np.sin(q[:n]))
+    # mass: C^T A C with A pentadiagonal in the node heights (kernels.mass)
+    b0, b1, b2 = np.empty(n + 1), np.empty(n + 1), np.empty(n + 1)
+    near = (np.abs(y) > p.h * 0.99).astype(float)
+    assemble_banded(n, ds, p.rigid_rot, p.beta, p.rigid_y, p.alpha, near, p.k_wall, b0, b1, b2)
+    A = np.diag(b0) + np.diag(b1[:n], 1) + np.diag(b1[:n], -1) + np.diag(b2[:n - 1], 2) + np.diag(b2[:n - 1], -2)
+    C = np.zeros((n + 1, n + 1))
+    C[:n, :n] = ds * np.tril(np.ones((n, n)))
+    C[n, n] = 1.0
+    M = (C.T @ A @ C)[:dof, :dof]
+    rows = [np.r_[-ds * np.sin(q[:n]), np.zeros(dof - n)]]
+    if p.rigid_y:
+        rows.append(np.r_[ds * np.cos(q[:n]), np.zeros(dof - n)])
+    Z = scipy.linalg.null_space(np.array(rows))
+    return float(scipy.linalg.eigh(Z.T @ H @ Z, Z.T @ M @ Z, eigvals_only=True, subset_by_index=[0, 0])[0])

@@ -1,0 +1,53 @@
+"""Which branch a quasi-static run follows (model.md, 'Stability and more than one equilibrium').
+
+Rigid clamp, frictionless walls, h = 0.05. Measured with the stability indicator (rodsim.stability):
+the free and point-contact phases are stable, the margin falls to zero at the end of point contact,
+the symmetric continuation is unstable against asymmetric perturbations, and a free run jumps to one
+off-centre contact there, at every segment count: physics, not an artifact of the mesh.
+"""
+import numpy as np
+import pytest
+
+import rodsim
+
+H = 0.05
+
+
+def _run(n, symmetry, feed_h2=3.6, steps=36):
+    scene = rodsim.Scene(channel=rodsim.Channel(H), rod=rodsim.Rod(n),
+                         loading=rodsim.Loading(feed=feed_h2 * H * H, steps=steps, unload=False),
+                         solver=rodsim.Solver(symmetry=symmetry, stability=True))
+    return rodsim.simulate(scene)
+
+
+@pytest.fixture(scope="module")
+def mirror101():
+    return _run(101, "mirror")
+
+
+def test_stability_along_the_symmetric_branch(mirror101):
+    h = mirror101.history
+    d = h["dlA"] / H ** 2
+    free = h["pattern"] == "none"
+    assert np.all(h["stability"][free] > 0.4)
+    point = (d > 2.5) & (d < 2.95)
+    s = h["stability"][point]
+    assert np.all(s > 0.0) and np.all(np.diff(s) <= 1e-6), "point contact: stable, margin shrinking"
+    beyond = d > 3.15
+    assert np.all(h["stability"][beyond] < 0.0), "the symmetric continuation is unstable"
+    assert np.all(h["asymmetry"] < 1e-9)
+
+
+@pytest.mark.parametrize("n", [101, 201])
+def test_free_run_leaves_the_symmetric_branch_at_every_mesh(n):
+    r = _run(n, "none")
+    h = r.history
+    jumps = r.solver_stats["jumps"]
+    assert len(jumps) >= 1
+    d_jump = jumps[0]["dlA"] / H ** 2
+    print(f"n={n}: jump at {d_jump:.2f} h^2, F_A {jumps[0]['FA_before']:.1f} -> {jumps[0]['FA_after']:.1f}")
+    assert 2.85 <= d_jump <= 3.1          # the end of point contact (elastica: 2.995 h^2)
+    after = h["dlA"] / H ** 2 > d_jump
+    assert np.all(h["asymmetry"][after] > 0.1)
+    assert np.all(h["stability"][after] > 0.0), "the off-centre state is stable"
+    assert np.all(h["FA"][after] < jumps[0]["FA_before"])
