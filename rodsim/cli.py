@@ -2,7 +2,9 @@
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
+import threading
 from pathlib import Path
 
 from .errors import RelaxationError, ScenarioError
@@ -54,8 +56,14 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _terminate(signum, frame):
+    raise KeyboardInterrupt
+
+
 def main(argv=None) -> int:
     args = _parser().parse_args(argv)
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGTERM, _terminate)   # SIGTERM ends a run like Ctrl-C: nothing half-written
     if getattr(args, "frames", None) is not None and args.frames < 1:
         print("rodsim: error: --frames must be >= 1", file=sys.stderr)
         return 2

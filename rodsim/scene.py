@@ -100,14 +100,16 @@ class Walls:
 @dataclass(frozen=True)
 class Loading:
     """Quasi-static feeding at A: Delta_lA from 0 to ``feed`` (L) in ``steps`` equal steps, and back to 0
-    in as many again when ``unload``."""
+    in as many again when ``unload``; the whole path repeated ``cycles`` times."""
     feed: float = 0.02
     steps: int = 100
     unload: bool = True
+    cycles: int = 1
 
     def __post_init__(self):
         object.__setattr__(self, "feed", _number("loading.feed", self.feed, low=0.0, low_open=True))
         object.__setattr__(self, "steps", _number("loading.steps", self.steps, low=1, integer=True))
+        object.__setattr__(self, "cycles", _number("loading.cycles", self.cycles, low=1, integer=True))
         if not isinstance(self.unload, bool):
             raise ScenarioError(f"loading.unload must be true or false, got {self.unload!r}")
 

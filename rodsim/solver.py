@@ -168,9 +168,8 @@ def _slip_search(trial: _Equilibrium, target, dlA, hist: _History, rod: RodParam
 def _schedule(scene: Scene) -> np.ndarray:
     ld = scene.loading
     up = ld.feed * np.arange(1, ld.steps + 1) / ld.steps
-    if not ld.unload:
-        return up
-    return np.concatenate([up, ld.feed * np.arange(ld.steps - 1, -1, -1) / ld.steps])
+    one = up if not ld.unload else np.concatenate([up, ld.feed * np.arange(ld.steps - 1, -1, -1) / ld.steps])
+    return np.tile(one, ld.cycles)
 
 
 def _compile(rod: RodParams, rp: RelaxParams) -> float:
