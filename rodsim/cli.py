@@ -1,4 +1,5 @@
-"""Command line: ``rodsim run SCENARIO --out DIR [--set k=v ...] [--animate]`` and ``rodsim animate DIR``."""
+"""Command line: ``rodsim run SCENARIO --out DIR [--set k=v ...] [--animate]``, ``rodsim animate DIR`` and
+``rodsim sweep SWEEP --out DIR [--workers N] [--scheduler ADDRESS]``."""
 from __future__ import annotations
 
 import argparse
@@ -34,6 +35,15 @@ def _animate(args) -> int:
     return 0
 
 
+def _sweep(args) -> int:
+    from .sweep import run_sweep
+
+    info = run_sweep(args.sweep, args.out, workers=args.workers, scheduler=args.scheduler, progress=not args.quiet)
+    print(f"{info['table']}: {info['points']} points ({info['ok']} ok, {info['failed']} failed), "
+          f"{info['computed']} computed now, {info['skipped']} already done", file=sys.stderr)
+    return 0
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="rodsim", description="Elastic rod pushed through a channel into a friction clamp.")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -53,6 +63,14 @@ def _parser() -> argparse.ArgumentParser:
     anim.add_argument("--fps", type=float, default=20.0)
     anim.add_argument("--quiet", action="store_true")
     anim.set_defaults(func=_animate)
+    sweep = sub.add_parser("sweep", help="run (or resume) a parameter sweep and write DIR/results.csv")
+    sweep.add_argument("sweep", help="sweep TOML file (base, [grid], [[points]])")
+    sweep.add_argument("--out", required=True, help="output directory (points/ kept as they finish; results.csv)")
+    sweep.add_argument("--workers", type=int, default=None, help="local worker processes (default: all cores)")
+    sweep.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                       help="run on a Dask distributed scheduler (needs the 'cluster' extra)")
+    sweep.add_argument("--quiet", action="store_true", help="no progress bar")
+    sweep.set_defaults(func=_sweep)
     return parser
 
 

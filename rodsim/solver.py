@@ -31,6 +31,9 @@ from .result import Result
 from .scene import DEFAULT_DT, Scene
 from .stability import stability_margin
 
+BRANCH_SWITCHES = 3     # at most this many kicks along an unstable mode in one load step
+BRANCH_KICK = 0.02      # kick amplitude along the unstable mode: largest angle change, in units of h (rad)
+UNSTABLE_TOL = 1e-4     # stability indicator below -UNSTABLE_TOL: unstable
 JUMP_FRACTION = 0.25    # a load step that moves some node by more than this fraction of h is a jump
 STRAIGHT_TOL = 1e-9     # l - L below this (L): the rod is straight (inextensible: F indeterminate)
 B_FORCE_RTOL = 1e-6     # |F_B - F_Bmax| tolerance of the slip search, relative to max(F_Bmax, 4 pi^2)
@@ -83,6 +86,7 @@ class _Equilibrium:
     tprev: np.ndarray
     energy: float
     mu: tuple
+    stability: float | None = None
 
 
 def _initial_shape(n: int, amplitude: float = 0.05) -> np.ndarray:
@@ -225,6 +229,26 @@ def simulate(scene: Scene, progress: bool = False) -> Result:
                 if slipping:
                     eq, k = _slip_search(eq, math.copysign(FBmax, eq.FB), dlA, hist, rod, rp)
                     relaxations += k
+            # 3. an unstable equilibrium (stability indicator < 0) is left along its unstable mode, so
+            #    that the path follows a stable branch whatever the relaxation's dynamics
+            switched = False
+            if scene.solver.stability and scene.solver.symmetry == "none":
+                for _ in range(BRANCH_SWITCHES):
+                    if eq.status != CONVERGED or eq.l - L <= STRAIGHT_TOL:
+                        break
+                    lam, mode = stability_margin(eq.q, eq.l, rod, eq.xref, eq.tprev, *eq.mu, mode=True)
+                    eq.stability = lam
+                    if lam >= -UNSTABLE_TOL:
+                        break
+                    kick = eq.q + BRANCH_KICK * rod.h * mode
+                    new = _relax_at(kick, eq.l, dlA, hist, rod, rp)
+                    relaxations += 1
+                    if new.status != CONVERGED:
+                        break
+                    eq, switched = new, True
+                if slipping and switched and abs(eq.FB) > FBmax * (1 + B_FORCE_RTOL):
+                    eq, k = _slip_search(eq, math.copysign(FBmax, eq.FB), dlA, hist, rod, rp)
+                    relaxations += k
             total_relax += relaxations
             if eq.status != CONVERGED:
                 message = (f"load step {step} (Delta_lA = {dlA:.6g}): relaxation with method '{method}' "
@@ -247,9 +271,13 @@ def simulate(scene: Scene, progress: bool = False) -> Result:
             total_iters += eq.iterations
             total_evals += eq.evaluations
 
-            jump = bool(rows) and float(np.max(np.abs(eq.y - shapes["y"][-1]))) > JUMP_FRACTION * rod.h
-            stability = (stability_margin(eq.q, eq.l, rod, eq.xref, eq.tprev, *eq.mu)
-                         if scene.solver.stability and eq.l - L > STRAIGHT_TOL else math.nan)
+            jump = switched or (bool(rows) and float(np.max(np.abs(eq.y - shapes["y"][-1]))) > JUMP_FRACTION * rod.h)
+            if not scene.solver.stability or eq.l - L <= STRAIGHT_TOL:
+                stability = math.nan
+            elif eq.stability is not None and not switched:
+                stability = eq.stability
+            else:
+                stability = stability_margin(eq.q, eq.l, rod, eq.xref, eq.tprev, *eq.mu)
             regions = find_regions(eq.x, eq.y, eq.normal, eq.wall, eq.slip, rod.h, rod.mu,
                                    scene.contact.line_length, scene.contact.gap_tol)
             seg = np.hypot(np.diff(eq.x), np.diff(eq.y))

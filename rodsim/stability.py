@@ -29,8 +29,9 @@ def _forces(q, l, p: RodParams, xref, tprev):
     return Q, work[1], work[6]
 
 
-def stability_margin(q, l, p: RodParams, xref, tprev, mu_x: float, mu_y: float) -> float:
-    """lambda_min of the constrained, mass-normalized stiffness at the equilibrium (q, l)."""
+def stability_margin(q, l, p: RodParams, xref, tprev, mu_x: float, mu_y: float, mode: bool = False):
+    """lambda_min of the constrained, mass-normalized stiffness at the equilibrium (q, l); with
+    ``mode``, also its eigenvector (angles, size n+1, largest entry +1)."""
     n = p.n
     ds = l / n
     dof = n if p.rigid_rot else n + 1
@@ -45,14 +46,20 @@ def stability_margin(q, l, p: RodParams, xref, tprev, mu_x: float, mu_y: float) 
     # mass: C^T A C with A pentadiagonal in the node heights (kernels.mass)
     b0, b1, b2 = np.empty(n + 1), np.empty(n + 1), np.empty(n + 1)
     near = (np.abs(y) > p.h * 0.99).astype(float)
-    assemble_banded(n, ds, p.rigid_rot, p.beta, p.rigid_y, p.alpha, near, p.k_wall, b0, b1, b2)
+    dh = ds * np.maximum(np.cos(q[:n]), 0.2)
+    assemble_banded(n, dh, p.rigid_rot, p.beta, p.rigid_y, p.alpha, near, p.k_wall, b0, b1, b2)
     A = np.diag(b0) + np.diag(b1[:n], 1) + np.diag(b1[:n], -1) + np.diag(b2[:n - 1], 2) + np.diag(b2[:n - 1], -2)
     C = np.zeros((n + 1, n + 1))
-    C[:n, :n] = ds * np.tril(np.ones((n, n)))
+    C[:n, :n] = np.tril(np.ones((n, n))) * dh[None, :]
     C[n, n] = 1.0
     M = (C.T @ A @ C)[:dof, :dof]
     rows = [np.r_[-ds * np.sin(q[:n]), np.zeros(dof - n)]]
     if p.rigid_y:
         rows.append(np.r_[ds * np.cos(q[:n]), np.zeros(dof - n)])
     Z = scipy.linalg.null_space(np.array(rows))
-    return float(scipy.linalg.eigh(Z.T @ H @ Z, Z.T @ M @ Z, eigvals_only=True, subset_by_index=[0, 0])[0])
+    lam, vec = scipy.linalg.eigh(Z.T @ H @ Z, Z.T @ M @ Z, subset_by_index=[0, 0])
+    if not mode:
+        return float(lam[0])
+    v = np.zeros(n + 1)
+    v[:dof] = Z @ vec[:, 0]
+    return float(lam[0]), v / v[np.argmax(np.abs(v))]

@@ -2,8 +2,9 @@
 
 Rigid clamp, frictionless walls, h = 0.05. Measured with the stability indicator (rodsim.stability):
 the free and point-contact phases are stable, the margin falls to zero at the end of point contact,
-the symmetric continuation is unstable against asymmetric perturbations, and a free run jumps to one
-off-centre contact there, at every segment count: physics, not an artifact of the mesh.
+the symmetric continuation is unstable against asymmetric perturbations, and a free run (which leaves
+an unstable state along its unstable mode) jumps to one off-centre contact there, at every segment
+count: physics, not an artifact of the mesh.
 """
 import numpy as np
 import pytest

@@ -60,7 +60,7 @@ def _dense_mass(p, l, near):
     n = p.n
     ds = l / n
     b0, b1, b2 = np.empty(n + 1), np.empty(n + 1), np.empty(n + 1)
-    assemble_banded(n, ds, p.rigid_rot, p.beta, p.rigid_y, p.alpha, near, p.k_wall, b0, b1, b2)
+    assemble_banded(n, np.full(n, ds), p.rigid_rot, p.beta, p.rigid_y, p.alpha, near, p.k_wall, b0, b1, b2)
     A = np.diag(b0) + np.diag(b1[:n], 1) + np.diag(b1[:n], -1) + np.diag(b2[:n - 1], 2) + np.diag(b2[:n - 1], -2)
     C = np.zeros((n + 1, n + 1))
     C[:n, :n] = ds * np.tril(np.ones((n, n)))
@@ -95,7 +95,7 @@ def test_banded_mass_is_the_linearized_stiffness_and_solves_exactly(rigid):
     factor_banded(b0, b1, b2, d, l1, l2)
     v = np.random.default_rng(2).standard_normal(N + 1)
     out, w, u = np.empty(N + 1), np.empty(N + 1), np.empty(N + 1)
-    apply_inverse(N, ds, 0, d, l1, l2, np.empty(N + 1), v, out, w, u)
+    apply_inverse(N, np.full(N, ds), 0, d, l1, l2, np.empty(N + 1), v, out, w, u)
     assert np.allclose(M @ out, v, rtol=1e-8, atol=1e-8 * np.abs(v).max())
 
 

@@ -1,8 +1,8 @@
 """Fictitious mass matrices (preconditioners) of the dynamic relaxation, and their inverses.
 
 ``banded`` (default): the mass is the rod's linearized stiffness without the axial load,
-``M = K_bend + C^T K_contact C``, with ``C`` the map from angles to node heights at cos(theta) = 1
-(``y_j = ds * sum_{i<j} theta_i``). In the variables ``z = (y_1..y_n, theta_B)`` it is pentadiagonal,
+``M = K_bend + C^T K_contact C``, with ``C`` the map from angles to node heights linearized at the
+current shape (``dy_j = sum_{i<j} ds cos(theta_i) dtheta_i``). In the variables ``z = (y_1..y_n, theta_B)`` it is pentadiagonal,
 ``A = C^-T K_bend C^-1 + K_contact``, so ``M^-1 v = C^-1 A^-1 C^-T v`` costs O(n). The stiffness gap
 between bending and wall penalty, the enemy of explicit relaxation, is thereby removed; what is left
 for the dynamics is the axial load and the nonlinearity, whose spread is the physical stability margin.
@@ -32,43 +32,50 @@ def _add_term(b0, b1, b2, c, idx, a, m):
 
 
 @njit(cache=True)
-def assemble_banded(n, ds, rigid_rot, beta, rigid_y, alpha, in_contact, k_wall, b0, b1, b2):
-    """Assemble A (size n+1, z-variables) for the contact set: nodes with ``in_contact > 0``."""
+def assemble_banded(n, dh, rigid_rot, beta, rigid_y, alpha, in_contact, k_wall, b0, b1, b2):
+    """Assemble A (size n+1, z-variables) for the contact set: nodes with ``in_contact > 0``.
+
+    ``dh[i] = ds cos(theta_i)`` is the rise of node i+1 per unit rotation of segment i, the
+    linearization of the heights at the current shape (``theta_i = (z_i - z_{i-1}) / dh_i``).
+    """
     for k in range(n + 1):
         b0[k] = 0.0
     for k in range(n):
         b1[k] = 0.0
     for k in range(n - 1):
         b2[k] = 0.0
+    ds = 0.0
+    for i in range(n):
+        ds = max(ds, dh[i])
     kb = 1.0 / ds
     idx = np.zeros(3, dtype=np.int64)
     a = np.zeros(3)
-    # hinge 0 (feed hole): E = kb * theta_0^2, theta_0 = z_0 / ds
+    # hinge 0 (feed hole): E = kb * theta_0^2
     idx[0] = 0
-    a[0] = 1.0 / ds
+    a[0] = 1.0 / dh[0]
     _add_term(b0, b1, b2, 2.0 * kb, idx, a, 1)
-    # interior hinges: theta_i - theta_{i-1} = (z_i - 2 z_{i-1} + z_{i-2}) / ds, with z_{-1} = 0
+    # interior hinges: theta_i - theta_{i-1}, with z_{-1} = 0
     for i in range(1, n):
         m = 0
         if i >= 2:
             idx[m] = i - 2
-            a[m] = 1.0 / ds
+            a[m] = 1.0 / dh[i - 1]
             m += 1
         idx[m] = i - 1
-        a[m] = -2.0 / ds
+        a[m] = -1.0 / dh[i] - 1.0 / dh[i - 1]
         m += 1
         idx[m] = i
-        a[m] = 1.0 / ds
+        a[m] = 1.0 / dh[i]
         m += 1
         _add_term(b0, b1, b2, kb, idx, a, m)
-    # hinge n (clamp): theta_B - theta_{n-1} = z_n - (z_{n-1} - z_{n-2}) / ds
+    # hinge n (clamp): theta_B - theta_{n-1} = z_n - (z_{n-1} - z_{n-2}) / dh_{n-1}
     m = 0
     if n >= 2:
         idx[m] = n - 2
-        a[m] = 1.0 / ds
+        a[m] = 1.0 / dh[n - 1]
         m += 1
     idx[m] = n - 1
-    a[m] = -1.0 / ds
+    a[m] = -1.0 / dh[n - 1]
     m += 1
     if not rigid_rot:
         idx[m] = n
@@ -130,27 +137,27 @@ def solve_banded(d, l1, l2, r, u):
 
 
 @njit(cache=True)
-def apply_inverse(n, ds, mass, d, l1, l2, minv_diag, v, out, w, u):
+def apply_inverse(n, dh, mass, d, l1, l2, minv_diag, v, out, w, u):
     """out = M^-1 v (angle space, size n+1); w, u are scratch arrays of size n+1."""
     if mass == 1:
         for k in range(n + 1):
             out[k] = v[k] * minv_diag[k]
         return
-    # w = C^-T v : (C^-T v)_k = (v_k - v_{k+1}) / ds for the heights, v_n for theta_B
+    # w = C^-T v, with C the linearized map from angles to heights (rises dh)
     for k in range(n - 1):
-        w[k] = (v[k] - v[k + 1]) / ds
-    w[n - 1] = v[n - 1] / ds
+        w[k] = v[k] / dh[k] - v[k + 1] / dh[k + 1]
+    w[n - 1] = v[n - 1] / dh[n - 1]
     w[n] = v[n]
     solve_banded(d, l1, l2, w, u)
-    # out = C^-1 u : theta_i = (z_i - z_{i-1}) / ds
-    out[0] = u[0] / ds
+    # out = C^-1 u : theta_i = (z_i - z_{i-1}) / dh_i
+    out[0] = u[0] / dh[0]
     for k in range(1, n):
-        out[k] = (u[k] - u[k - 1]) / ds
+        out[k] = (u[k] - u[k - 1]) / dh[k]
     out[n] = u[n]
 
 
 @njit(cache=True)
-def quadratic_form(n, ds, mass, b0, b1, b2, minv_diag, v):
+def quadratic_form(n, dh, mass, b0, b1, b2, minv_diag, v):
     """v^T M v (twice the kinetic energy of the pseudo-velocity v)."""
     if mass == 1:
         s = 0.0
@@ -162,7 +169,7 @@ def quadratic_form(n, ds, mass, b0, b1, b2, minv_diag, v):
     z = np.empty(m)
     acc = 0.0
     for k in range(n):
-        acc += ds * v[k]
+        acc += dh[k] * v[k]
         z[k] = acc
     z[n] = v[n]
     s = 0.0

@@ -19,6 +19,7 @@ CONVERGED, MAX_ITER, DIVERGED, CONSTRAINT_FAILED = 0, 1, 2, 3
 _CONSTRAINT_TOL = 1e-13   # |x_B - L|, |y_B| after projection, in L
 _NEWTON_ITERS = 30        # projection iterations before CONSTRAINT_FAILED
 _FIRE_DT_FLOOR = 1e-3      # FIRE never shrinks its step below this fraction of dt_max
+_MIN_COS = 0.2            # floor of cos(theta) in the linearized heights of the mass
 _NEAR_WALL = 0.01          # nodes within this fraction of h from a wall get its stiffness in the mass
 
 
@@ -191,6 +192,7 @@ def relax(q, l, p, r, xref, tprev):
     l2 = np.empty(m)
     minv = np.empty(m)
     row = np.empty(m)
+    dh = np.empty(n)
     q_old = np.empty(m)
     rejected = 0
 
@@ -224,17 +226,18 @@ def relax(q, l, p, r, xref, tprev):
                 changed = True
                 wall_prev[j] = near
             near_wall[j] = 1.0 if near else 0.0
-        if changed:
-            if r.mass == 0:
-                assemble_banded(n, ds, p.rigid_rot, p.beta, p.rigid_y, p.alpha, near_wall, p.k_wall, b0, b1, b2)
-                factor_banded(b0, b1, b2, d, l1, l2)
-            else:
+        for i in range(n):
+            dh[i] = ds * max(cs[i], _MIN_COS)
+        if r.mass == 0:  # the linearization follows the shape: refactor every iteration (O(n))
+            assemble_banded(n, dh, p.rigid_rot, p.beta, p.rigid_y, p.alpha, near_wall, p.k_wall, b0, b1, b2)
+            factor_banded(b0, b1, b2, d, l1, l2)
+        elif changed:
                 diagonal_mass(n, ds, p.rigid_rot, p.beta, p.rigid_y, p.alpha, near_wall, p.k_wall, minv)
         k = constraint_rows(n, ds, sn, cs, p.rigid_y, jac)
         for c in range(k):
             for i in range(m):
                 row[i] = jac[c, i]
-            apply_inverse(n, ds, r.mass, d, l1, l2, minv, row, a, w, u)
+            apply_inverse(n, dh, r.mass, d, l1, l2, minv, row, a, w, u)
             for i in range(m):
                 mj[c, i] = a[i]
         if not _schur(k, jac, mj, m, s_inv):
@@ -266,7 +269,7 @@ def relax(q, l, p, r, xref, tprev):
             break
         if r.mirror:  # drop the even part of Q: the vertical end reaction, which does no work here
             _mirror(Q, n)
-        apply_inverse(n, ds, r.mass, d, l1, l2, minv, Q, a, w, u)
+        apply_inverse(n, dh, r.mass, d, l1, l2, minv, Q, a, w, u)
         _project_out(k, jac, mj, s_inv, m, a)
         _project_out(k, jac, mj, s_inv, m, v)
         if r.mirror:
@@ -291,7 +294,10 @@ def relax(q, l, p, r, xref, tprev):
                     alpha_mix *= r.fire_falpha
                 n_pos += 1
             else:
+                # FIRE 2.0 (Guenole et al., Comput. Mater. Sci. 175, 109584, 2020): step half back
+                # over the overshoot before stopping
                 for i in range(m):
+                    q[i] -= 0.5 * dt * v[i]
                     v[i] = 0.0
                 dt = max(dt * r.fire_fdec, _FIRE_DT_FLOOR * r.dt)
                 alpha_mix = r.fire_alpha0
@@ -301,7 +307,7 @@ def relax(q, l, p, r, xref, tprev):
         elif r.method == 1:  # kinetic damping: restart from rest at every kinetic-energy peak
             for i in range(m):
                 v[i] += dt * a[i]
-            ke = quadratic_form(n, ds, r.mass, b0, b1, b2, minv, v)
+            ke = quadratic_form(n, dh, r.mass, b0, b1, b2, minv, v)
             if ke < ke_prev:
                 for i in range(m):
                     v[i] = 0.0
@@ -314,7 +320,7 @@ def relax(q, l, p, r, xref, tprev):
                 num = 0.0
                 for i in range(m):
                     num -= v[i] * (Q[i] - Q_prev[i])
-                den = quadratic_form(n, ds, r.mass, b0, b1, b2, minv, v) * dt
+                den = quadratic_form(n, dh, r.mass, b0, b1, b2, minv, v) * dt
                 omega2 = num / den if den > 0.0 else 1.0
                 omega2 = min(max(omega2, 1e-8), 1.0)
                 c = 2.0 * np.sqrt(omega2)

@@ -1,0 +1,92 @@
+"""rodsim.metrics against known cases: frictionless loops close, a rigid clamp transmits 1:1 while B slips,
+and wall friction work balances the work done at A."""
+import math
+
+import numpy as np
+import pytest
+
+import rodsim
+from rodsim.metrics import COLUMNS, compute, flatten
+
+from conftest import FOUR_PI2, scene
+
+H = 0.05
+
+
+@pytest.fixture(scope="module")
+def frictionless():
+    """Rigid clamp that never slips, frictionless walls, fed to 2.8 h^2 (below the branch jump at 3 h^2)."""
+    return rodsim.simulate(scene(**{"rod.segments": 101, "loading.feed": 2.8 * H * H, "loading.steps": 40}))
+
+
+@pytest.fixture(scope="module")
+def protrusion():
+    """F_Bmax = 2 mu_B F1 = 100, frictionless walls: B slips once F_A reaches 100."""
+    return rodsim.simulate(scene(**{"clamp.preload": 50.0, "clamp.mu": 1.0, "loading.feed": 0.01,
+                                    "loading.steps": 80}))
+
+
+def _friction_run(steps):
+    return rodsim.simulate(scene(**{"rod.segments": 101, "walls.mu": 0.2, "loading.feed": 2.8 * H * H,
+                                    "loading.steps": steps, "solver.max_iter": 40000}))
+
+
+def test_frictionless_loop_area_is_zero(frictionless):
+    m = compute(frictionless)
+    peak = float(np.max(frictionless.history["energy"]))
+    assert abs(m["loop_area"]) < 1e-6 * peak
+    assert m["wall_work"] == 0.0 and m["clamp_work"] == 0.0
+    assert abs(m["energy_imbalance"]) < 1e-6 * peak
+    assert m["lost_motion"] is None and m["transmission"] is None and m["backlash"] is None
+    # inextensible rod: F_A(0+) is the clamped-clamped buckling load 4 pi^2
+    assert m["buckling_load"] == pytest.approx(FOUR_PI2, rel=2e-3)
+    # first contact at pi^2 h^2 / 4 (one load step resolution), F_A there near 4 pi^2
+    assert abs(m["first_contact_dlA"] - math.pi ** 2 * H * H / 4) <= 2.8 * H * H / 40 + 1e-12
+    assert m["transitions"][0]["from"] == "none" and m["transitions"][0]["to"] == "rolling_point"
+    assert m["max_thrust_dlA"] == pytest.approx(2.8 * H * H)
+
+
+def test_transmission_is_one_while_B_slips(protrusion):
+    m = compute(protrusion)
+    # 1 up to the slip search's tolerance on F_B = F_Bmax (solver.B_FORCE_RTOL)
+    assert m["transmission"] == pytest.approx(1.0, abs=1e-3)
+    assert m["slip_FA"] == pytest.approx(100.0, rel=1e-4)        # F_A = F_Bmax (no wall friction)
+    assert m["max_thrust"] == pytest.approx(100.0, rel=1e-4)
+    assert m["slip_row_dlA"] - 0.01 / 80 - 1e-12 <= m["lost_motion"] <= m["slip_row_dlA"]
+    # frozen shape: dlB = dlA - lost motion at the end of loading
+    assert m["max_dlB"] == pytest.approx(m["max_dlA"] - m["lost_motion"], abs=1e-5)
+    assert m["pattern_at_protrusion"] == "rolling_point"
+    assert m["backlash"] is not None and 0.0 < m["backlash"] <= m["max_dlA"]
+    # the loop is the clamp's friction work (the closing segment and the buckling step aside)
+    assert m["clamp_work"] > 0 and m["wall_work"] == 0.0
+    assert abs(m["energy_imbalance_rel"]) < 0.02
+
+
+def test_history_dict_and_flatten(protrusion):
+    a = compute(protrusion)
+    b = compute(protrusion.history, protrusion.scene)
+    assert flatten(a) == flatten(b)
+    row = flatten(a)
+    assert list(row) == COLUMNS
+    assert all(v is None or isinstance(v, (int, float, str, bool)) for v in row.values())
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "known: at 56 steps the work_A column misses the friction work by 5.2% (W = 0.002050 vs wall_work "
+    "0.002158 EI/L); 88% of it is the turn-around step, where the contact rolls while the friction "
+    "reverses and F_A drops from the loading to the unloading branch inside one step, which the "
+    "trapezoidal rule of work_A does not resolve. wall_work is step-independent (0.00215 +- 0.3% from 50 "
+    "to 168 steps), work_A converges to it (-7.2% at 50, -2.2% at 70, -0.28% at 84, -0.21% at 168 steps)"))
+def test_energy_balance_with_wall_friction_56_steps():
+    m = compute(_friction_run(56))
+    assert abs(m["energy_imbalance_rel"]) < 0.02
+
+
+def test_energy_balance_with_wall_friction():
+    """The same cycle with load steps fine enough to resolve the turn-around (84 steps)."""
+    m = compute(_friction_run(84))
+    assert m["wall_work"] > 0 and m["clamp_work"] == 0.0
+    assert m["energy_change"] == pytest.approx(0.0, abs=1e-12)   # back to the straight rod
+    assert m["loop_area"] == pytest.approx(m["work_A"], rel=1e-9)
+    assert abs(m["energy_imbalance_rel"]) < 0.02
+    assert m["loop_area"] > 0                                   # dissipated work is never negative

@@ -1,0 +1,152 @@
+"""Invariants under random valid scenes (issue 7): hypothesis over the documented parameter ranges.
+
+Ranges drawn: h in [0.01, 0.1], alpha and beta in [10, 1e4] or inf, F1 in [1, 200] or inf, mu_B in [0, 1],
+mu1 in [0, 0.3], feed in [0.5, 3.5] h^2, segments 101 or 151, 10-20 load steps each way, method FIRE (the
+default) or kinetic damping, solver.allow_unconverged = false. Small scenes: each run takes 0.01-1 s.
+
+Every run either returns a converged curve or raises RelaxationError naming the step; a returned curve
+keeps every node within 1e-3 h of the walls, the rod inextensible (max_strain < 1e-5), closes its energy
+balance (the work done at A over the closed load-unload path is >= 0 and the stored energy is back to 0
+on the straight rod), and with frictionless walls, B never slipping and a feed below 2.9 h^2 (before
+the off-centre jump at 3 h^2) loading and unloading coincide.
+"""
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, event, given, settings
+from hypothesis import strategies as st
+
+import rodsim
+
+INF = math.inf
+SETTINGS = dict(deadline=None, derandomize=True, database=None,
+                suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+NO_JUMP_FEED = 2.9    # h^2: below the point -> off-centre transition at 3.00 h^2 (README, branches)
+
+stiffness = st.one_of(st.just(INF), st.floats(10.0, 1e4))
+preload = st.one_of(st.just(INF), st.floats(1.0, 200.0))
+
+
+@st.composite
+def scenes(draw, mu1=None, preload_=None, feed_max=3.5):
+    h = draw(st.floats(0.01, 0.1))
+    changes = {
+        "channel.h": h,
+        "rod.segments": draw(st.sampled_from([101, 151])),
+        "clamp.alpha": draw(stiffness),
+        "clamp.beta": draw(stiffness),
+        "clamp.preload": draw(preload) if preload_ is None else preload_,
+        "clamp.mu": draw(st.floats(0.0, 1.0)),
+        "walls.mu": draw(st.one_of(st.just(0.0), st.floats(0.0, 0.3))) if mu1 is None else mu1,
+        "loading.feed": draw(st.floats(0.5, feed_max, exclude_max=feed_max < 3.5)) * h * h,
+        "loading.steps": draw(st.integers(10, 20)),
+        "solver.method": draw(st.sampled_from(["fire", "kinetic"])),
+        "solver.allow_unconverged": False,
+    }
+    return rodsim.Scene().with_(**changes)
+
+
+def _run(scene):
+    """The result, or None after checking that the RelaxationError names the failed step."""
+    try:
+        result = rodsim.simulate(scene)
+    except rodsim.RelaxationError as exc:
+        rows = 2 * scene.loading.steps * scene.loading.cycles
+        assert exc.step is not None and 1 <= exc.step <= rows, exc
+        assert f"load step {exc.step} " in str(exc) and exc.method == scene.solver.method, exc
+        event(f"RelaxationError ({scene.solver.method})")
+        return None
+    event(f"converged ({scene.solver.method})")
+    return result
+
+
+def _coincidence(h):
+    """max |F_A(loading) - F_A(unloading)| at equal Delta_lA, relative to the range of F_A."""
+    n = len(h["FA"]) // 2
+    up, down = h["FA"][:n - 1], h["FA"][n:-1][::-1]
+    assert np.allclose(h["dlA"][:n - 1], h["dlA"][n:-1][::-1], rtol=1e-12, atol=0)
+    spread = np.max(h["FA"]) - np.min(h["FA"])
+    return np.max(np.abs(up - down)) / spread if spread > 0 else 0.0
+
+
+def check_invariants(scene, result):
+    h = result.history
+    hw = scene.channel.h
+    assert np.all(h["converged"])
+    for col in ("FA", "PA", "FB", "PB", "dlB", "energy", "work_A", "wall_work", "clamp_work"):
+        assert np.all(np.isfinite(h[col])), col
+    # walls and inextensibility
+    assert np.max(h["max_penetration"]) <= 1e-3 * hw, np.max(h["max_penetration"]) / hw
+    assert np.max(h["max_strain"]) < 1e-5
+    # energy: closed path from the straight rest state (0, 0) through every row; the last row is back
+    # at Delta_lA = 0, so closing the path adds nothing (zero width).
+    dlA, FA = np.r_[0.0, h["dlA"]], np.r_[0.0, h["FA"]]
+    assert h["dlA"][-1] == 0.0
+    work = np.trapezoid(FA, dlA)
+    scale = max(np.max(np.abs(h["FA"])) * scene.loading.feed, 1e-300)
+    assert abs(work - h["work_A"][-1]) <= 1e-9 * scale
+    assert work >= -1e-7 * scale, f"a closed cycle created energy: work at A {work:.3g} (scale {scale:.3g})"
+    assert np.all(np.diff(h["wall_work"]) >= -1e-12 * scale) and np.all(np.diff(h["clamp_work"]) >= 0)
+    # straight again at the end (l = L + 0 - dlB <= L): no stored energy
+    assert abs(h["energy"][-1]) <= 1e-9 * scale
+    # frictionless walls, B stuck throughout, before the jump: no hysteresis
+    stuck = np.all(h["B_state"] == "stuck")
+    if scene.walls.mu == 0.0 and stuck and scene.loading.feed < NO_JUMP_FEED * hw ** 2:
+        event("coincidence checked")
+        assert _coincidence(h) < 5e-3
+
+
+@settings(max_examples=300, **SETTINGS)
+@given(scenes())
+def test_random_scene_converges_or_names_the_step_and_keeps_invariants(scene):
+    result = _run(scene)
+    if result is not None:
+        check_invariants(scene, result)
+
+
+@settings(max_examples=100, **SETTINGS)
+@given(scenes(mu1=0.0, preload_=INF, feed_max=NO_JUMP_FEED))
+def test_frictionless_loading_and_unloading_coincide(scene):
+    """mu1 = 0, F1 = inf (B never slips), feed below 2.9 h^2: F_A at equal Delta_lA within 0.5% of its
+    range, whatever the clamp springs, h and mesh. (Clamp friction alone opens a loop: model.md, F_A
+    stays at F_Bmax while B protrudes; that case is covered by the energy check above.)"""
+    result = _run(scene)
+    if result is not None:
+        check_invariants(scene, result)
+        assert _coincidence(result.history) < 5e-3
+
+
+def test_clamp_friction_alone_opens_a_loop():
+    """Frictionless walls, rigid clamp, F_Bmax = 2 mu_B F1 = 30 below the buckling load 4 pi^2: the rod
+    slides out straight at F_A = F_Bmax and is pulled back at F_A = -F_Bmax: a loop whose work at A is
+    the clamp friction work, 2 F_Bmax feed."""
+    scene = rodsim.Scene().with_(**{"loading.feed": 2.0 * 0.05 ** 2, "loading.steps": 20, "clamp.preload": 15.0})
+    h = rodsim.simulate(scene).history
+    assert np.all(h["B_state"] == "slipping")
+    feed = scene.loading.feed
+    assert np.allclose(h["clamp_work"][-1], 2 * 30.0 * feed) and h["work_A"][-1] > 0
+    # trapezoid at the two load reversals (F_A jumps by 2 F_Bmax in one step) loses 2 x 30 x feed/steps
+    assert abs(h["work_A"][-1] - h["clamp_work"][-1]) <= 2 * 30.0 * feed / 20 * (1 + 1e-9)
+
+
+# Minimal reproductions of default-method (FIRE) failures found by the property test above: in each,
+# kinetic damping converges at every step, so the equilibrium exists and the failure is the solver's.
+FIRE_FAILS = [
+    pytest.param({"loading.feed": 3.36 * 0.05 ** 2, "loading.steps": 20}, id="default-scene-20-steps"),
+    pytest.param({"channel.h": 0.02, "loading.feed": 3.36 * 0.02 ** 2, "loading.steps": 20}, id="h0.02-20-steps"),
+    pytest.param({"channel.h": 0.01, "clamp.alpha": 10.0, "loading.feed": 1e-4, "loading.steps": 10,
+                  "rod.segments": 101}, id="h0.01-alpha10-unloading"),
+]
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "FIRE (the default method) does not converge where kinetic damping does: default scene fed to "
+    "3.36 h^2 in 20 steps fails at step 16 (Delta_lA = 2.69 h^2, just after first contact, residual ~1e3 "
+    "after 20000 iterations); h = 0.01 with clamp.alpha = 10 fails at unloading step 13 (residual 2.9e6)"))
+@pytest.mark.parametrize("changes", FIRE_FAILS)
+def test_default_method_converges_where_kinetic_damping_does(changes):
+    base = rodsim.Scene().with_(**{"rod.segments": 101, **changes})
+    kinetic = rodsim.simulate(base.with_(**{"solver.method": "kinetic"})).history
+    fire = rodsim.simulate(base).history
+    assert np.allclose(fire["FA"], kinetic["FA"], rtol=1e-4, atol=1e-6)

@@ -1,0 +1,122 @@
+"""rodsim sweep: the table, failed points, resuming after a real kill, and a Dask cluster."""
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from rodsim.metrics import COLUMNS
+from rodsim.sweep import load_records, load_sweep, run_sweep
+
+from conftest import ROOT, SCENARIOS
+
+SMALL = {"rod.segments": 101, "loading.feed": 0.0075, "loading.steps": 12}   # ~0.1 s a point
+
+
+def _sweep_file(tmp_path, grid, points=(), name="s.toml"):
+    lines = [f'base = "{(SCENARIOS / "protrusion.toml").as_posix()}"', ""]
+    for p in points:
+        lines += ["[[points]]"] + [f'"{k}" = {v!r}' for k, v in p.items()] + [""]
+    lines.append("[grid]")
+    lines += [f'"{k}" = {v!r}' for k, v in grid.items()]
+    path = tmp_path / name
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def _rows(out):
+    with open(Path(out) / "results.csv", newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+def test_grid_table_and_failed_point(tmp_path):
+    grid = {"rod.segments": [101], "loading.steps": [12], "loading.feed": [0.0075],
+            "clamp.preload": [30.0, 50.0], "walls.mu": [0.0, 0.1]}
+    path = _sweep_file(tmp_path, grid, points=[dict(SMALL, **{"solver.max_iter": 2})])
+    sweep = load_sweep(path)
+    assert sweep.keys == list(grid) + ["solver.max_iter"] and len(sweep.points) == 5
+    info = run_sweep(path, tmp_path / "out", workers=1, progress=False)
+    assert info == dict(info, points=5, computed=5, skipped=0, ok=4, failed=1)
+    rows = _rows(tmp_path / "out")
+    assert list(rows[0]) == sweep.keys + ["status", "error"] + COLUMNS + ["key", "elapsed_s"]
+    assert len(rows) == 5 and len({r["key"] for r in rows}) == 5
+    assert [(r["clamp.preload"], r["walls.mu"]) for r in rows[:4]] == [("30.0", "0.0"), ("30.0", "0.1"),
+                                                                       ("50.0", "0.0"), ("50.0", "0.1")]
+    ok, bad = rows[:4], rows[4]
+    assert all(r["status"] == "ok" and r["error"] == "" for r in ok)
+    assert all(float(r["slip_FA"]) == pytest.approx(2 * float(r["clamp.preload"]), rel=0.05) for r in ok)
+    assert bad["status"] == "failed" and bad["solver.max_iter"] == "2"
+    assert "RelaxationError" in bad["error"] and "did not converge after 2 iterations" in bad["error"]
+    # a second run computes nothing and rewrites the same table
+    again = run_sweep(path, tmp_path / "out", workers=1, progress=False)
+    assert again["computed"] == 0 and again["skipped"] == 5
+    assert _rows(tmp_path / "out") == rows
+
+
+def test_invalid_point_is_recorded(tmp_path):
+    path = _sweep_file(tmp_path, {"channel.h": [0.05, 0.5], "rod.segments": [101], "loading.steps": [4],
+                                  "loading.feed": [0.005]})
+    run_sweep(path, tmp_path / "out", workers=2, progress=False)
+    rows = _rows(tmp_path / "out")
+    assert [r["status"] for r in rows] == ["ok", "failed"]
+    assert rows[1]["error"].startswith("ScenarioError: channel.h")
+
+
+def test_resume_after_sigkill(tmp_path):
+    grid = {"rod.segments": [101], "loading.steps": [12], "loading.feed": [0.0075],
+            "clamp.preload": [30.0, 40.0, 50.0, 60.0], "walls.mu": [0.0, 0.1, 0.2]}
+    path = _sweep_file(tmp_path, grid)
+    out = tmp_path / "out"
+    cmd = [sys.executable, "-m", "rodsim.cli", "sweep", str(path), "--out", str(out), "--workers", "1", "--quiet"]
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and len(list((out / "points").glob("*.json"))) < 3:
+        time.sleep(0.01)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    first = load_records(out)
+    assert 3 <= len(first) < 12, "the sweep was not killed half way"
+    assert not (out / "results.csv").exists()
+    run1 = {rec["run_id"] for rec in first.values()}
+    assert len(run1) == 1
+    done = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert f"{len(first)} already done" in done.stderr and f"{12 - len(first)} computed now" in done.stderr
+    records = load_records(out)
+    assert len(records) == 12
+    for key, rec in first.items():                 # finished points were kept, not recomputed
+        assert records[key] == rec
+    later = {k for k, rec in records.items() if rec["run_id"] not in run1}
+    assert later == set(records) - set(first)
+    assert len({rec["run_id"] for k, rec in records.items() if k in later}) == 1
+    rows = _rows(out)
+    assert len(rows) == 12 and sorted(r["key"] for r in rows) == sorted(records)
+    assert {(r["clamp.preload"], r["walls.mu"]) for r in rows} == {
+        (repr(p), repr(m)) for p in grid["clamp.preload"] for m in grid["walls.mu"]}
+    assert not list((out / "points").glob(".*.tmp"))
+
+
+def test_dask_local_cluster(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    path = _sweep_file(tmp_path, {"rod.segments": [101], "loading.steps": [12], "loading.feed": [0.0075],
+                                  "clamp.preload": [30.0, 50.0, 60.0]})
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
+                                  dashboard_address=None) as cluster:
+        info = run_sweep(path, tmp_path / "out", scheduler=cluster.scheduler_address, progress=False)
+    assert info["computed"] == 3 and info["ok"] == 3
+    rows = _rows(tmp_path / "out")
+    assert [r["clamp.preload"] for r in rows] == ["30.0", "50.0", "60.0"]
+    assert all(r["status"] == "ok" for r in rows)
+
+
+def test_cli_scheduler_unreachable(tmp_path):
+    path = _sweep_file(tmp_path, {"rod.segments": [101]})
+    from rodsim.cli import main
+    assert main(["sweep", str(path), "--out", str(tmp_path / "o"), "--scheduler", "tcp://127.0.0.1:9",
+                 "--quiet"]) == 2
