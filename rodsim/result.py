@@ -3,8 +3,8 @@
 Directory contract (read by rodsim.render and other tools):
 ``history.csv`` one row per load step (columns: :data:`HISTORY_COLUMNS`), ``shapes.npz`` (``x``, ``y``,
 ``normal_force``, ``wall``, ``slipping``: steps x nodes; ``theta_B``, ``B_slipping``: steps),
-``summary.json`` (``scenario`` as run, ``scene`` derived values, ``transitions``, ``timings``,
-``solver``, ``status``), and ``curves.png`` when plotted.
+``summary.json`` (``scenario`` as run, ``scene`` derived values, ``transitions``, ``metrics``
+(rodsim.metrics), ``timings``, ``solver``, ``status``), and ``curves.png`` when plotted.
 """
 from __future__ import annotations
 
@@ -57,9 +57,10 @@ class Result:
         scene = {"h": self.scene.channel.h, "alpha": c.alpha, "beta": c.beta, "F1": c.preload,
                  "mu_B": c.mu, "mu1": self.scene.walls.mu, "FBmax": c.FBmax,
                  "segments": self.scene.rod.segments, "EI": 1.0, "L": 1.0}
+        from .metrics import compute
         return _jsonable({"status": "complete", "scenario": self.scene.to_dict(), "scene": scene,
-                          "transitions": self.transitions, "timings": self.timings,
-                          "solver": self.solver_stats})
+                          "transitions": self.transitions, "metrics": compute(self),
+                          "timings": self.timings, "solver": self.solver_stats})
 
     def history_csv(self) -> str:
         buf = io.StringIO()

@@ -15,7 +15,7 @@ from rodsim.sweep import load_records, load_sweep, run_sweep
 
 from conftest import ROOT, SCENARIOS
 
-SMALL = {"rod.segments": 101, "loading.feed": 0.0075, "loading.steps": 12}   # ~0.1 s a point
+SMALL = {"rod.segments": 101, "loading.feed": 0.0075, "loading.steps": 20}   # ~0.1 s a point
 
 
 def _sweep_file(tmp_path, grid, points=(), name="s.toml"):
@@ -35,7 +35,7 @@ def _rows(out):
 
 
 def test_grid_table_and_failed_point(tmp_path):
-    grid = {"rod.segments": [101], "loading.steps": [12], "loading.feed": [0.0075],
+    grid = {"rod.segments": [101], "loading.steps": [20], "loading.feed": [0.0075],
             "clamp.preload": [30.0, 50.0], "walls.mu": [0.0, 0.1]}
     path = _sweep_file(tmp_path, grid, points=[dict(SMALL, **{"solver.max_iter": 2})])
     sweep = load_sweep(path)
@@ -68,7 +68,7 @@ def test_invalid_point_is_recorded(tmp_path):
 
 
 def test_resume_after_sigkill(tmp_path):
-    grid = {"rod.segments": [101], "loading.steps": [12], "loading.feed": [0.0075],
+    grid = {"rod.segments": [101], "loading.steps": [20], "loading.feed": [0.0075],
             "clamp.preload": [30.0, 40.0, 50.0, 60.0], "walls.mu": [0.0, 0.1, 0.2]}
     path = _sweep_file(tmp_path, grid)
     out = tmp_path / "out"
@@ -104,7 +104,7 @@ def test_resume_after_sigkill(tmp_path):
 
 def test_dask_local_cluster(tmp_path):
     distributed = pytest.importorskip("distributed")
-    path = _sweep_file(tmp_path, {"rod.segments": [101], "loading.steps": [12], "loading.feed": [0.0075],
+    path = _sweep_file(tmp_path, {"rod.segments": [101], "loading.steps": [20], "loading.feed": [0.0075],
                                   "clamp.preload": [30.0, 50.0, 60.0]})
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
                                   dashboard_address=None) as cluster:
@@ -115,8 +115,10 @@ def test_dask_local_cluster(tmp_path):
     assert all(r["status"] == "ok" for r in rows)
 
 
-def test_cli_scheduler_unreachable(tmp_path):
+def test_scheduler_without_distributed(tmp_path, monkeypatch, capsys):
+    monkeypatch.setitem(sys.modules, "distributed", None)      # import distributed -> ImportError
     path = _sweep_file(tmp_path, {"rod.segments": [101]})
     from rodsim.cli import main
     assert main(["sweep", str(path), "--out", str(tmp_path / "o"), "--scheduler", "tcp://127.0.0.1:9",
                  "--quiet"]) == 2
+    assert "needs the 'distributed' package" in capsys.readouterr().err

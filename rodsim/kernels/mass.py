@@ -207,3 +207,63 @@ def diagonal_mass(n, ds, rigid_rot, beta, rigid_y, alpha, in_contact, k_wall, mi
     minv_diag[n] = 1.0 if rigid_rot else 4.0 * kb + beta
     for k in range(n + 1):
         minv_diag[k] = 1.0 / minv_diag[k]
+
+
+STICK_RANK = 6  # stuck wall nodes whose tangential spring enters the mass (largest normal forces first)
+
+
+@njit(cache=True)
+def stick_springs(n, ds, sn, normal, slip, mu, k_stick, mass, dh, d, l1, l2, minv, U, W, s_inv, w, u):
+    """Add the stick springs of stuck wall nodes to the mass, as a low-rank update (Woodbury).
+
+    A stuck node j resists with ``k_stick`` along x_j, whose gradient is ``U_c = dx_j/dq``
+    (``-ds sin q_i`` for i < j): dense in angle space, hence kept apart from the band. Fills
+    ``W = M^-1 U^T`` and ``s_inv = (I / k_stick + U W^T)^-1``; returns the rank used.
+    """
+    if mu <= 0.0:
+        return 0
+    rank = 0
+    taken = np.zeros(n + 1, dtype=np.bool_)
+    for c in range(STICK_RANK):
+        best = -1
+        for j in range(1, n + 1):
+            if normal[j] > 0.0 and not slip[j] and not taken[j] and (best < 0 or normal[j] > normal[best]):
+                best = j
+        if best < 0:
+            break
+        taken[best] = True
+        for i in range(n + 1):
+            U[c, i] = -ds * sn[i] if i < best else 0.0
+        apply_inverse(n, dh, mass, d, l1, l2, minv, U[c], W[c], w, u)
+        rank += 1
+    if rank == 0:
+        return 0
+    S = np.empty((rank, rank))
+    for a_ in range(rank):
+        for b_ in range(rank):
+            t = 0.0
+            for i in range(n + 1):
+                t += U[a_, i] * W[b_, i]
+            S[a_, b_] = t + (1.0 / k_stick if a_ == b_ else 0.0)
+    inv = np.linalg.inv(S)
+    for a_ in range(rank):
+        for b_ in range(rank):
+            s_inv[a_, b_] = inv[a_, b_]
+    return rank
+
+
+@njit(cache=True)
+def stick_correction(rank, W, s_inv, v, out):
+    """out -= W^T s_inv W v: turns M^-1 v into (M + k U^T U)^-1 v."""
+    if rank == 0:
+        return
+    t = np.zeros(rank)
+    for c in range(rank):
+        for i in range(v.shape[0]):
+            t[c] += W[c, i] * v[i]
+    for c in range(rank):
+        coef = 0.0
+        for e in range(rank):
+            coef += s_inv[c, e] * t[e]
+        for i in range(v.shape[0]):
+            out[i] -= W[c, i] * coef

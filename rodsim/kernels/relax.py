@@ -13,7 +13,8 @@ from numba import njit
 
 from .forces import generalized_forces
 from .geometry import constraint_rows, end_point
-from .mass import apply_inverse, assemble_banded, diagonal_mass, factor_banded, quadratic_form
+from .mass import (STICK_RANK, apply_inverse, assemble_banded, diagonal_mass, factor_banded, quadratic_form,
+                   stick_correction, stick_springs)
 
 CONVERGED, MAX_ITER, DIVERGED, CONSTRAINT_FAILED = 0, 1, 2, 3
 _CONSTRAINT_TOL = 1e-13   # |x_B - L|, |y_B| after projection, in L
@@ -150,6 +151,18 @@ def _least_squares_residual(k, jac, Q, m, n, ds):
 
 
 @njit(cache=True)
+def _stick_energy(rank, U, k_stick, v):
+    """v^T (k U^T U) v: the stick springs' share of v^T M v."""
+    s = 0.0
+    for c in range(rank):
+        t = 0.0
+        for i in range(v.shape[0]):
+            t += U[c, i] * v[i]
+        s += k_stick * t * t
+    return s
+
+
+@njit(cache=True)
 def relax(q, l, p, r, xref, tprev):
     """Relax the angles q (size n+1, modified in place) to equilibrium at fixed length l.
 
@@ -192,6 +205,9 @@ def relax(q, l, p, r, xref, tprev):
     l2 = np.empty(m)
     minv = np.empty(m)
     row = np.empty(m)
+    U_st = np.zeros((STICK_RANK, m))
+    W_st = np.zeros((STICK_RANK, m))
+    s_st = np.zeros((STICK_RANK, STICK_RANK))
     dh = np.empty(n)
     q_old = np.empty(m)
     rejected = 0
@@ -233,11 +249,14 @@ def relax(q, l, p, r, xref, tprev):
             factor_banded(b0, b1, b2, d, l1, l2)
         elif changed:
                 diagonal_mass(n, ds, p.rigid_rot, p.beta, p.rigid_y, p.alpha, near_wall, p.k_wall, minv)
+        rank = stick_springs(n, ds, sn, normal, slip, p.mu, p.k_stick, r.mass, dh, d, l1, l2, minv,
+                             U_st, W_st, s_st, w, u)
         k = constraint_rows(n, ds, sn, cs, p.rigid_y, jac)
         for c in range(k):
             for i in range(m):
                 row[i] = jac[c, i]
             apply_inverse(n, dh, r.mass, d, l1, l2, minv, row, a, w, u)
+            stick_correction(rank, W_st, s_st, row, a)
             for i in range(m):
                 mj[c, i] = a[i]
         if not _schur(k, jac, mj, m, s_inv):
@@ -270,6 +289,7 @@ def relax(q, l, p, r, xref, tprev):
         if r.mirror:  # drop the even part of Q: the vertical end reaction, which does no work here
             _mirror(Q, n)
         apply_inverse(n, dh, r.mass, d, l1, l2, minv, Q, a, w, u)
+        stick_correction(rank, W_st, s_st, Q, a)
         _project_out(k, jac, mj, s_inv, m, a)
         _project_out(k, jac, mj, s_inv, m, v)
         if r.mirror:
@@ -307,7 +327,7 @@ def relax(q, l, p, r, xref, tprev):
         elif r.method == 1:  # kinetic damping: restart from rest at every kinetic-energy peak
             for i in range(m):
                 v[i] += dt * a[i]
-            ke = quadratic_form(n, dh, r.mass, b0, b1, b2, minv, v)
+            ke = quadratic_form(n, dh, r.mass, b0, b1, b2, minv, v) + _stick_energy(rank, U_st, p.k_stick, v)
             if ke < ke_prev:
                 for i in range(m):
                     v[i] = 0.0
@@ -320,7 +340,7 @@ def relax(q, l, p, r, xref, tprev):
                 num = 0.0
                 for i in range(m):
                     num -= v[i] * (Q[i] - Q_prev[i])
-                den = quadratic_form(n, dh, r.mass, b0, b1, b2, minv, v) * dt
+                den = (quadratic_form(n, dh, r.mass, b0, b1, b2, minv, v) + _stick_energy(rank, U_st, p.k_stick, v)) * dt
                 omega2 = num / den if den > 0.0 else 1.0
                 omega2 = min(max(omega2, 1e-8), 1.0)
                 c = 2.0 * np.sqrt(omega2)

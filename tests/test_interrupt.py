@@ -1,0 +1,53 @@
+"""Interrupted runs (issue 7): SIGINT (Ctrl-C) or SIGTERM half way through a long run leaves no run
+directory (or only DIR.incomplete), never DIR/history.csv; the process exits non-zero; stderr ends
+with the one-line message and the progress bar (tqdm, leave=False) has been cleared."""
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import pytest
+
+from conftest import ROOT
+
+MESSAGE = "rodsim: interrupted; no output written"
+
+
+def _interrupt(out, signum):
+    proc = subprocess.Popen([sys.executable, "-m", "rodsim.cli", "run", "scenarios/default.toml", "--out", str(out),
+                             "--set", "loading.steps=2000"], cwd=ROOT, stderr=subprocess.PIPE,
+                            stdout=subprocess.DEVNULL)
+    chunks = []
+    reader = threading.Thread(target=lambda: chunks.extend(iter(lambda: proc.stderr.read(1), b"")), daemon=True)
+    reader.start()
+    deadline = time.monotonic() + 60
+    while b"load steps" not in b"".join(chunks):          # the bar is up: we are inside the load loop
+        assert proc.poll() is None and time.monotonic() < deadline, b"".join(chunks).decode()
+        time.sleep(0.05)
+    time.sleep(1.0)
+    assert proc.poll() is None, "the run ended before it could be interrupted"
+    proc.send_signal(signum)
+    try:
+        code = proc.wait(timeout=30)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        pytest.fail("the run did not stop within 30 s of the signal")
+    reader.join(timeout=5)
+    return code, b"".join(chunks).decode()
+
+
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_interrupted_run_writes_nothing_and_says_so(tmp_path, signum):
+    out = tmp_path / "run"
+    code, err = _interrupt(out, signum)
+    assert code != 0
+    assert not (out / "history.csv").exists()
+    leftovers = sorted(p.name for p in tmp_path.iterdir())
+    assert leftovers in ([], ["run.incomplete"]), leftovers
+    assert err.endswith(MESSAGE + "\n"), repr(err[-200:])
+    assert "Traceback" not in err
+    # the bar was closed: after its last frame comes only the clearing (\r, blanks, \r), then the message
+    before = err[: -len(MESSAGE) - 1]
+    tail = before[before.rfind("load steps"):]
+    assert "\r" in tail and tail[tail.index("\r"):].strip() == "", repr(tail)
