@@ -15,6 +15,11 @@ from dataclasses import dataclass, field
 from .errors import ScenarioError
 
 MIN_SEGMENTS = 16
+MAX_SEGMENTS = 5000        # the banded solves are O(n), the stability indicator O(n^3)
+MAX_STEPS = 1_000_000
+MAX_CYCLES = 1000
+MAX_TOL = 1e-3             # EI/L^2: a looser residual no longer describes an equilibrium
+WALL_STIFFNESS_RANGE = (1e3, 1e12)   # EI/L^3 per node: below, the rod passes through the walls
 MAX_H = 0.2
 METHODS = ("fire", "kinetic", "viscous")
 SYMMETRIES = ("none", "mirror")
@@ -22,10 +27,14 @@ DEFAULT_DT = {"fire": 1.0, "kinetic": 0.5, "viscous": 1.0}  # pseudo-time steps,
 MASSES = ("banded", "diagonal")
 
 
-def _number(name, value, *, low=None, low_open=False, allow_inf=False, integer=False):
+def _number(name, value, *, low=None, low_open=False, allow_inf=False, integer=False, high=None):
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise ScenarioError(f"{name} must be a number, got {value!r}")
-    if math.isnan(value):
+    try:
+        as_float = float(value)
+    except OverflowError:
+        raise ScenarioError(f"{name} is too large, got an integer of {len(str(value))} digits") from None
+    if math.isnan(as_float):
         raise ScenarioError(f"{name} must not be NaN")
     if math.isinf(value) and not (allow_inf and value > 0):
         raise ScenarioError(f"{name} must be finite, got {value!r}")
@@ -33,7 +42,9 @@ def _number(name, value, *, low=None, low_open=False, allow_inf=False, integer=F
         raise ScenarioError(f"{name} must be an integer, got {value!r}")
     if low is not None and (value <= low if low_open else value < low):
         raise ScenarioError(f"{name} must be {'>' if low_open else '>='} {low}, got {value!r}")
-    return int(value) if integer else float(value)
+    if high is not None and value > high:
+        raise ScenarioError(f"{name} must be <= {high:g}, got {value!r}")
+    return int(value) if integer else as_float
 
 
 @dataclass(frozen=True)
@@ -54,7 +65,7 @@ class Rod:
     segments: int = 100
 
     def __post_init__(self):
-        n = _number("rod.segments", self.segments, integer=True)
+        n = _number("rod.segments", self.segments, integer=True, high=MAX_SEGMENTS)
         if n < MIN_SEGMENTS:
             raise ScenarioError(f"rod.segments must be >= {MIN_SEGMENTS} to resolve the scene, got {n}")
         object.__setattr__(self, "segments", n)
@@ -92,8 +103,9 @@ class Walls:
 
     def __post_init__(self):
         object.__setattr__(self, "mu", _number("walls.mu", self.mu, low=0.0))
-        object.__setattr__(self, "stiffness", _number("walls.stiffness", self.stiffness, low=0.0, low_open=True))
-        k_t = _number("walls.stick_stiffness", self.stick_stiffness, low=0.0)
+        object.__setattr__(self, "stiffness", _number("walls.stiffness", self.stiffness, low=WALL_STIFFNESS_RANGE[0],
+                                                      high=WALL_STIFFNESS_RANGE[1]))
+        k_t = _number("walls.stick_stiffness", self.stick_stiffness, low=0.0, high=WALL_STIFFNESS_RANGE[1])
         object.__setattr__(self, "stick_stiffness", k_t if k_t > 0.0 else self.stiffness)
 
 
@@ -108,8 +120,8 @@ class Loading:
 
     def __post_init__(self):
         object.__setattr__(self, "feed", _number("loading.feed", self.feed, low=0.0, low_open=True))
-        object.__setattr__(self, "steps", _number("loading.steps", self.steps, low=1, integer=True))
-        object.__setattr__(self, "cycles", _number("loading.cycles", self.cycles, low=1, integer=True))
+        object.__setattr__(self, "steps", _number("loading.steps", self.steps, low=1, integer=True, high=MAX_STEPS))
+        object.__setattr__(self, "cycles", _number("loading.cycles", self.cycles, low=1, integer=True, high=MAX_CYCLES))
         if not isinstance(self.unload, bool):
             raise ScenarioError(f"loading.unload must be true or false, got {self.unload!r}")
 
@@ -146,10 +158,10 @@ class Solver:
             raise ScenarioError(f"solver.symmetry must be one of {', '.join(SYMMETRIES)}, got {self.symmetry!r}")
         if self.mass not in MASSES:
             raise ScenarioError(f"solver.mass must be one of {', '.join(MASSES)}, got {self.mass!r}")
-        object.__setattr__(self, "tol", _number("solver.tol", self.tol, low=0.0, low_open=True))
-        object.__setattr__(self, "dt", _number("solver.dt", self.dt, low=0.0))
+        object.__setattr__(self, "tol", _number("solver.tol", self.tol, low=0.0, low_open=True, high=MAX_TOL))
+        object.__setattr__(self, "dt", _number("solver.dt", self.dt, low=0.0, high=100.0))
         object.__setattr__(self, "damping", _number("solver.damping", self.damping, low=0.0))
-        object.__setattr__(self, "max_iter", _number("solver.max_iter", self.max_iter, low=1, integer=True))
+        object.__setattr__(self, "max_iter", _number("solver.max_iter", self.max_iter, low=1, integer=True, high=10**9))
         if not isinstance(self.stability, bool):
             raise ScenarioError(f"solver.stability must be true or false, got {self.stability!r}")
         if not isinstance(self.allow_unconverged, bool):
@@ -165,8 +177,8 @@ class Contact:
     gap_tol: float = 0.01
 
     def __post_init__(self):
-        object.__setattr__(self, "line_length", _number("contact.line_length", self.line_length, low=0.0, low_open=True))
-        object.__setattr__(self, "gap_tol", _number("contact.gap_tol", self.gap_tol, low=0.0))
+        object.__setattr__(self, "line_length", _number("contact.line_length", self.line_length, low=1e-4, high=0.5))
+        object.__setattr__(self, "gap_tol", _number("contact.gap_tol", self.gap_tol, low=0.0, high=1.0))
 
 
 SECTIONS = {"channel": Channel, "rod": Rod, "clamp": Clamp, "walls": Walls,

@@ -34,6 +34,7 @@ from .stability import stability_margin
 BRANCH_SWITCHES = 3     # at most this many kicks along an unstable mode in one load step
 BRANCH_KICK = 0.02      # kick amplitude along the unstable mode: largest angle change, in units of h (rad)
 UNSTABLE_TOL = 1e-4     # stability indicator below -UNSTABLE_TOL: unstable
+PENETRATION_LIMIT = 0.02  # a converged state deeper in a wall than this fraction of h is an error
 JUMP_FRACTION = 0.25    # a load step that moves some node by more than this fraction of h is a jump
 STRAIGHT_TOL = 1e-9     # l - L below this (L): the rod is straight (inextensible: F indeterminate)
 B_FORCE_RTOL = 1e-6     # |F_B - F_Bmax| tolerance of the slip search, relative to max(F_Bmax, 4 pi^2)
@@ -229,6 +230,12 @@ def simulate(scene: Scene, progress: bool = False) -> Result:
                 if slipping:
                     eq, k = _slip_search(eq, math.copysign(FBmax, eq.FB), dlA, hist, rod, rp)
                     relaxations += k
+            penetration = float(max(0.0, np.max(np.abs(eq.y)) - rod.h))
+            if eq.status == CONVERGED and penetration > PENETRATION_LIMIT * rod.h:
+                raise RelaxationError(
+                    f"load step {step} (Delta_lA = {dlA:.6g}): the rod passes a wall by {penetration / rod.h:.3g} h "
+                    f"(limit {PENETRATION_LIMIT} h): walls.stiffness = {rod.k_wall:g} is too low for this scene",
+                    step=step, method=method)
             # 3. an unstable equilibrium (stability indicator < 0) is left along its unstable mode, so
             #    that the path follows a stable branch whatever the relaxation's dynamics
             switched = False
@@ -284,7 +291,7 @@ def simulate(scene: Scene, progress: bool = False) -> Result:
             rows.append({
                 "step": step, "dlA": dlA, "dlB": dlB, "FA": eq.FA, "PA": eq.PA, "FB": eq.FB, "PB": eq.PB,
                 "pattern": pattern_label(regions), "B_state": "slipping" if slipping else "stuck",
-                "max_penetration": float(max(0.0, np.max(np.abs(eq.y)) - rod.h)),
+                "max_penetration": penetration,
                 "residual": eq.residual, "iterations": eq.iterations,
                 "converged": eq.status == CONVERGED, "relaxations": relaxations,
                 "max_strain": float(np.max(np.abs(seg / (eq.l / n) - 1.0))),

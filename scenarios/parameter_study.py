@@ -1,4 +1,4 @@
-"""Parameter study (issue 6): run scenarios/parameter_study.toml into runs/parameter_study (resumable:
+"""Parameter study (issue 6): run scenarios/sweeps/parameter_study.toml into runs/parameter_study (resumable:
 a rerun computes only missing points) and draw media/study_*.png.
 
     python scenarios/parameter_study.py [--workers N] [--scheduler ADDRESS] [--out DIR] [--plot-only]
@@ -23,7 +23,7 @@ from rodsim.sweep import load_records, load_sweep, run_sweep  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
-SWEEP = HERE / "parameter_study.toml"
+SWEEP = HERE / "sweeps" / "parameter_study.toml"
 MEDIA = ROOT / "media"
 REF = {"channel.h": 0.05, "clamp.alpha": math.inf, "clamp.beta": math.inf, "clamp.preload": 30.0, "walls.mu": 0.2}
 LABEL = {"channel.h": "h", "clamp.alpha": "alpha", "clamp.beta": "beta", "clamp.preload": "F1 (mu_B = 1)",

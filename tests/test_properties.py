@@ -146,23 +146,25 @@ def test_clamp_friction_alone_opens_a_loop():
     assert abs(h["work_A"][-1] - h["clamp_work"][-1]) <= 2 * 30.0 * feed / 20 * (1 + 1e-9)
 
 
-# Minimal reproductions of default-method (FIRE) failures found by the property test above: in each,
-# kinetic damping converges at every step, so the equilibrium exists and the failure is the solver's.
-FIRE_FAILS = [
+# Default-method (FIRE) failures found by the property test above; in each, kinetic damping converges
+# at every step, so the equilibrium exists. Comparison below 2.9 h^2 only: past the jump at 3 h^2 the
+# two methods may land on different (stable) off-centre branches.
+FIRE_CASES = [
+    # failed at step 16 (residual ~1e3) before 0cfaeaa's mass/FIRE changes; converge now: regression guards
     pytest.param({"loading.feed": 3.36 * 0.05 ** 2, "loading.steps": 20}, id="default-scene-20-steps"),
     pytest.param({"channel.h": 0.02, "loading.feed": 3.36 * 0.02 ** 2, "loading.steps": 20}, id="h0.02-20-steps"),
-    pytest.param({"channel.h": 0.01, "clamp.alpha": 10.0, "loading.feed": 1e-4, "loading.steps": 10,
-                  "rod.segments": 101}, id="h0.01-alpha10-unloading"),
+    pytest.param({"channel.h": 0.01, "clamp.alpha": 10.0, "loading.feed": 1e-4, "loading.steps": 10},
+                 id="h0.01-alpha10-unloading", marks=pytest.mark.xfail(strict=True, reason=(
+                     "FIRE (the default method) does not converge where kinetic damping does: h = 0.01, "
+                     "clamp.alpha = 10, feed 1 h^2 in 10 steps, 101 segments fails at unloading step 13 "
+                     "(Delta_lA = 7e-5, residual 3.4e6 after 20000 iterations)"))),
 ]
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "FIRE (the default method) does not converge where kinetic damping does: default scene fed to "
-    "3.36 h^2 in 20 steps fails at step 16 (Delta_lA = 2.69 h^2, just after first contact, residual ~1e3 "
-    "after 20000 iterations); h = 0.01 with clamp.alpha = 10 fails at unloading step 13 (residual 2.9e6)"))
-@pytest.mark.parametrize("changes", FIRE_FAILS)
+@pytest.mark.parametrize("changes", FIRE_CASES)
 def test_default_method_converges_where_kinetic_damping_does(changes):
     base = rodsim.Scene().with_(**{"rod.segments": 101, **changes})
     kinetic = rodsim.simulate(base.with_(**{"solver.method": "kinetic"})).history
     fire = rodsim.simulate(base).history
-    assert np.allclose(fire["FA"], kinetic["FA"], rtol=1e-4, atol=1e-6)
+    before = kinetic["dlA"] < NO_JUMP_FEED * base.channel.h ** 2
+    assert np.allclose(fire["FA"][before], kinetic["FA"][before], rtol=1e-4, atol=1e-6)
