@@ -3,7 +3,7 @@
     python benchmarks/core_timing.py [--repeat 3] [--json out.json]
 
 Reports, from one run on this machine: the solve time of the default scenario (N = 100, 200 load
-steps) for each relaxation method and mass, the best of ``--repeat`` runs, their ratios to the
+steps) for each relaxation method and mass (stability indicator off, then FIRE with it on), the best of ``--repeat`` runs, their ratios to the
 default (FIRE, banded mass), and the kernel compile time cold (empty Numba cache, in a subprocess)
 and warm (cache filled). Machines are shared and noisy: compare the ratios, not absolute times.
 """
@@ -21,7 +21,8 @@ from pathlib import Path
 import rodsim
 
 ROOT = Path(__file__).resolve().parents[1]
-VARIANTS = [("fire", "banded"), ("kinetic", "banded"), ("viscous", "banded"), ("fire", "diagonal")]
+VARIANTS = [("fire", "banded", False), ("kinetic", "banded", False), ("viscous", "banded", False),
+            ("fire", "diagonal", False), ("fire", "banded", True)]
 COMPILE_PROBE = "import rodsim, sys; r = rodsim.simulate(rodsim.Scene(loading=rodsim.Loading(feed=0.005, steps=2))); print(r.timings['compile_s'])"
 
 
@@ -40,15 +41,16 @@ def main(argv=None) -> int:
 
     base = rodsim.load_scenario(ROOT / "scenarios" / "default.toml")
     rows = []
-    for method, mass in (VARIANTS[:1] if args.variants == "default" else VARIANTS):
-        scene = base.with_(**{"solver.method": method, "solver.mass": mass, "solver.allow_unconverged": True})
+    for method, mass, stability in (VARIANTS[:1] if args.variants == "default" else VARIANTS):
+        scene = base.with_(**{"solver.method": method, "solver.mass": mass, "solver.stability": stability,
+                              "solver.allow_unconverged": True})
         best = None
         for _ in range(args.repeat):
             r = rodsim.simulate(scene)
             if best is None or r.timings["solve_s"] < best.timings["solve_s"]:
                 best = r
         st = best.solver_stats
-        rows.append({"method": method, "mass": mass, "solve_s": best.timings["solve_s"],
+        rows.append({"method": method, "mass": mass, "stability": stability, "solve_s": best.timings["solve_s"],
                      "iterations_per_step": st["iterations_per_step"], "unconverged_steps": st["unconverged_steps"],
                      "load_steps": st["load_steps"], "max_strain": st["max_strain"]})
     ref = rows[0]["solve_s"]
@@ -57,9 +59,9 @@ def main(argv=None) -> int:
         warm = _compile_seconds(cache)
 
     print(f"default scenario: N = {base.rod.segments}, {rows[0]['load_steps']} load steps, one core")
-    print(f"{'method':9s} {'mass':9s} {'solve [s]':>10s} {'ratio':>7s} {'iter/step':>10s} {'unconverged':>12s}")
+    print(f"{'method':9s} {'mass':9s} {'stability':9s} {'solve [s]':>10s} {'ratio':>7s} {'iter/step':>10s} {'unconverged':>12s}")
     for row in rows:
-        print(f"{row['method']:9s} {row['mass']:9s} {row['solve_s']:10.3f} {row['solve_s'] / ref:7.2f} "
+        print(f"{row['method']:9s} {row['mass']:9s} {str(row['stability']):9s} {row['solve_s']:10.3f} {row['solve_s'] / ref:7.2f} "
               f"{row['iterations_per_step']:10.0f} {row['unconverged_steps']:12d}")
     print(f"compile: cold {cold:.2f} s, warm (cached) {warm:.2f} s, cold/warm = {cold / warm:.1f}")
     print(f"target 2 s for the cycle after compilation: FIRE takes {ref / 2.0:.2f} of it")

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.linalg
+from threadpoolctl import threadpool_limits
 
 from .kernels.forces import generalized_forces
 from .kernels.mass import assemble_banded
@@ -31,7 +32,15 @@ def _forces(q, l, p: RodParams, xref, tprev):
 
 def stability_margin(q, l, p: RodParams, xref, tprev, mu_x: float, mu_y: float, mode: bool = False):
     """lambda_min of the constrained, mass-normalized stiffness at the equilibrium (q, l); with
-    ``mode``, also its eigenvector (angles, size n+1, largest entry +1)."""
+    ``mode``, also its eigenvector (angles, size n+1, largest entry +1).
+
+    The dense algebra runs on one BLAS thread: at these sizes (n ~ 100-400) threads only contend
+    (measured 20x slower with the default thread pool on a 2-core machine)."""
+    with threadpool_limits(limits=1):
+        return _margin(q, l, p, xref, tprev, mu_x, mu_y, mode)
+
+
+def _margin(q, l, p, xref, tprev, mu_x, mu_y, mode):
     n = p.n
     ds = l / n
     dof = n if p.rigid_rot else n + 1

@@ -78,7 +78,7 @@ def toml_value(v):
 
 scalars = st.one_of(
     st.booleans(),
-    st.integers(-(2 ** 63), 2 ** 63 - 1),   # beyond int64: test_huge_integers_are_scenario_errors (xfail)
+    st.integers(),
     st.floats(allow_nan=True, allow_infinity=True),
     st.sampled_from([1e308, -1e308, 1e-308, 5e-324, 0.0, -0.0, 1e300, 1e-300]),
     st.text(max_size=8),
@@ -118,17 +118,9 @@ def _names(doc):
     return words
 
 
-def _known_bug(doc):
-    """contact.line_length below ~1.5/1.8e308 (e.g. 5e-324): see test_tiny_line_length_is_a_scenario_error."""
-    v = doc.get("contact", {}).get("line_length")
-    return isinstance(v, float) and 0.0 < v < 1e-300
-
-
 @settings(max_examples=150, **SETTINGS)
 @given(documents())
 def test_random_documents_give_a_scene_or_a_named_error(tmp_path_factory, doc):
-    if _known_bug(doc):
-        return
     out = load_bytes(tmp_path_factory.mktemp("doc"), write_document(doc).encode())
     if isinstance(out, rodsim.ScenarioError):
         assert any(w in str(out) for w in _names(doc)), str(out)
@@ -186,7 +178,7 @@ BAD = [
     ("[solver]\nmax_iter = 1e-308", ["solver.max_iter"]),
     ("[solver]\nallow_unconverged = \"yes\"", ["solver.allow_unconverged"]),
     ("[solver]\nsymmetry = \"mirror\"\n[walls]\nmu = 0.1", ["solver.symmetry"]),
-    ("[contact]\nline_length = 1e-308", ["rod.segments", "contact.line_length"]),
+    ("[contact]\nline_length = 1e-308", ["contact.line_length"]),
     ("[nonsense]\nx = 1", ["[nonsense]"]),
     ("h = 0.05", ["[h]"]),
     ("channel = 3", ["[channel]"]),
@@ -213,21 +205,16 @@ def test_non_utf8_and_empty(tmp_path):
     assert load_bytes(tmp_path, b"[channel]\n") == rodsim.Scene()    # missing keys: defaults
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "rodsim.scene._number calls math.isnan on a TOML integer too large for a float (e.g. walls.stiffness "
-    "= 1 followed by 400 ones): OverflowError 'int too large to convert to float' escapes load_scenario"))
 @pytest.mark.parametrize("key", ["walls.stiffness", "walls.mu", "solver.dt", "clamp.alpha", "channel.h"])
 def test_huge_integers_are_scenario_errors(tmp_path, key):
+    """Was an OverflowError from math.isnan (fixed in 6f4a470)."""
     section, name = key.split(".")
     out = load_bytes(tmp_path, f"[{section}]\n{name} = {'1' * 400}\n".encode())
     assert isinstance(out, rodsim.ScenarioError) and key in str(out)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "Scene.__post_init__ computes math.ceil(1.5 / contact.line_length) for its message; with "
-    "line_length = 5e-324 the quotient is inf and OverflowError 'cannot convert float infinity to "
-    "integer' escapes load_scenario"))
 def test_tiny_line_length_is_a_scenario_error(tmp_path):
+    """Was an OverflowError from math.ceil(1.5 / 5e-324) in the message (fixed in 6f4a470)."""
     out = load_bytes(tmp_path, b"[contact]\nline_length = 5e-324\n")
     assert isinstance(out, rodsim.ScenarioError) and "contact.line_length" in str(out)
 
@@ -264,10 +251,8 @@ def test_cli_bad_override_exits_2(tmp_path):
     _assert_scenario_error_exit(proc, out)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "a TOML integer beyond float range (rod.segments OK, but walls.stiffness = 1 followed by 400 ones) "
-    "raises OverflowError in rodsim.scene._number; the CLI does not catch it: traceback, exit 1"))
 def test_cli_huge_integer_exits_2(tmp_path):
+    """Was a traceback and exit 1 (fixed in 6f4a470)."""
     bad = tmp_path / "BAD.toml"
     bad.write_text(f"[walls]\nstiffness = {'1' * 400}\n")
     out = tmp_path / "run"
@@ -287,32 +272,23 @@ EXTREME = [
     pytest.param({"solver.dt": 1e300}, id="dt-1e300"),
     pytest.param({"solver.dt": 1e-300}, id="dt-1e-300"),
     pytest.param({"loading.feed": 1e-300}, id="feed-1e-300"),
-    pytest.param({"walls.stiffness": 1e-300, **CONTACT}, id="wall-stiffness-1e-300", marks=pytest.mark.xfail(
-        strict=True, reason="walls.stiffness = 1e-300 is accepted; simulate returns a converged curve with "
-        "the rod 0.1 h through the wall (max_penetration 5.2e-3, no contact, F_A ~ 4 pi^2): no error, "
-        "no flag beyond the max_penetration column")),
-    pytest.param({"solver.tol": 1e300, **CONTACT}, id="tol-1e300", marks=pytest.mark.xfail(
-        strict=True, reason="solver.tol has no upper bound: tol = 1e300 accepts the unrelaxed guess at "
-        "every step; the curve is flagged converged with F_A up to 2.5e6 and the rod 0.1 h through the wall")),
-    pytest.param({"rod.segments": 10 ** 30}, id="segments-1e30", marks=pytest.mark.xfail(
-        strict=True, reason="rod.segments = 10**30 passes validation; simulate raises ValueError "
-        "'Maximum allowed size exceeded' from numpy (10**12: MemoryError 7.3 TiB)")),
-    pytest.param({"loading.steps": 10 ** 308}, id="steps-1e308", marks=pytest.mark.xfail(
-        strict=True, reason="loading.steps = 10**308 passes validation; simulate raises numpy ValueError")),
-    pytest.param({"loading.cycles": 10 ** 21}, id="cycles-1e21", marks=pytest.mark.xfail(
-        strict=True, reason="loading.cycles = 10**21 passes validation; np.tile raises OverflowError")),
-    pytest.param({"solver.max_iter": 10 ** 20}, id="max-iter-1e20", marks=pytest.mark.xfail(
-        strict=True, reason="solver.max_iter = 10**20 passes validation; the Numba kernel call raises "
-        "OverflowError 'int too big to convert'")),
+    # rejected by the bounds of 6f4a470; before it: a converged curve 0.1 h through the wall (1e-300),
+    # the unrelaxed guess accepted as converged (tol 1e300), numpy ValueError / OverflowError (sizes)
+    pytest.param({"walls.stiffness": 1e-300, **CONTACT}, id="wall-stiffness-1e-300"),
+    pytest.param({"solver.tol": 1e300, **CONTACT}, id="tol-1e300"),
+    pytest.param({"rod.segments": 10 ** 30}, id="segments-1e30"),
+    pytest.param({"loading.steps": 10 ** 308}, id="steps-1e308"),
+    pytest.param({"loading.cycles": 10 ** 21}, id="cycles-1e21"),
+    pytest.param({"solver.max_iter": 10 ** 20}, id="max-iter-1e20"),
 ]
 
 
 @pytest.mark.parametrize("changes", EXTREME)
 def test_extreme_values_fail_cleanly_or_give_an_honest_curve(changes):
     base = {"loading.feed": 0.005, "loading.steps": 10}
-    scene = rodsim.Scene().with_(**{**base, **changes})
     with time_bound(60):
         try:
+            scene = rodsim.Scene().with_(**{**base, **changes})   # a bound may reject it here
             result = rodsim.simulate(scene)
         except (rodsim.RelaxationError, rodsim.ScenarioError) as exc:
             assert "load step" in str(exc) or "." in str(exc)
