@@ -54,22 +54,40 @@ class Result:
 
     def summary(self) -> dict:
         c = self.scene.clamp
+        u = self.scene.units
         scene = {"h": self.scene.channel.h, "alpha": c.alpha, "beta": c.beta, "F1": c.preload,
                  "mu_B": c.mu, "mu1": self.scene.walls.mu, "FBmax": c.FBmax,
-                 "segments": self.scene.rod.segments, "EI": 1.0, "L": 1.0}
+                 "segments": self.scene.rod.segments, "EI": u.EI, "L": u.L}
+        if u.physical:
+            scene["physical"] = {"h [m]": self.scene.channel.h * u.L, "FBmax [N]": c.FBmax * u.force,
+                                 "alpha [N/m]": c.alpha * u.EI / u.L ** 3, "beta [N m/rad]": c.beta * u.EI / u.L,
+                                 "feed [m]": self.scene.loading.feed * u.L, "force unit EI/L^2 [N]": u.force}
         from .metrics import compute
         return _jsonable({"status": "complete", "scenario": self.scene.to_dict(), "scene": scene,
                           "transitions": self.transitions, "metrics": compute(self),
                           "timings": self.timings, "solver": self.solver_stats})
 
+    def columns(self) -> dict:
+        """The history's columns, and, for a scene in physical units, the same quantities in SI
+        (named with their unit, e.g. ``FA [N]``)."""
+        cols = {name: self.history[name] for name in HISTORY_COLUMNS}
+        u = self.scene.units
+        if u.physical:
+            for name, unit, scale in (("dlA", "m", u.L), ("dlB", "m", u.L), ("FA", "N", u.force),
+                                      ("PA", "N", u.force), ("FB", "N", u.force), ("PB", "N", u.force),
+                                      ("energy", "J", u.EI / u.L), ("work_A", "J", u.EI / u.L)):
+                cols[f"{name} [{unit}]"] = np.asarray(self.history[name], dtype=float) * scale
+        return cols
+
     def history_csv(self) -> str:
+        cols = self.columns()
         buf = io.StringIO()
         writer = csv.writer(buf, lineterminator="\n")
-        writer.writerow(HISTORY_COLUMNS)
+        writer.writerow(list(cols))
         for k in range(len(self.history["step"])):
             row = []
-            for col in HISTORY_COLUMNS:
-                v = self.history[col][k]
+            for col in cols:
+                v = cols[col][k]
                 if isinstance(v, (np.floating, float)):
                     row.append(repr(float(v)))
                 elif isinstance(v, (np.bool_, bool)):

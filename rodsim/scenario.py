@@ -5,7 +5,7 @@ import tomllib
 from pathlib import Path
 
 from .errors import ScenarioError
-from .scene import Scene, scene_from_dict
+from .scene import Scene, scene_from_dict, to_nondimensional
 
 
 def parse_override(text: str) -> tuple[str, object]:
@@ -23,7 +23,8 @@ def parse_override(text: str) -> tuple[str, object]:
 
 
 def load_scenario(path, overrides=()) -> Scene:
-    """Read a scenario file and apply overrides (``["section.key=value", ...]``); returns the Scene."""
+    """Read a scenario file and apply overrides (``["section.key=value", ...]``, in the file's units);
+    returns the Scene (nondimensional, with its units)."""
     path = Path(path)
     try:
         raw = path.read_bytes()
@@ -42,4 +43,4 @@ def load_scenario(path, overrides=()) -> Scene:
         if not isinstance(table, dict):
             raise ScenarioError(f"[{section}] must be a table of keys")
         table[name] = value
-    return scene_from_dict(data)
+    return scene_from_dict(to_nondimensional(data))

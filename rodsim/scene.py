@@ -181,8 +181,35 @@ class Contact:
         object.__setattr__(self, "gap_tol", _number("contact.gap_tol", self.gap_tol, low=0.0, high=1.0))
 
 
+@dataclass(frozen=True)
+class Units:
+    """Physical scales: bending stiffness EI (N m^2) and length L (m, from A to B). Every other section
+    holds nondimensional values; a scenario file with a ``[units]`` section gives h, alpha, beta,
+    preload and feed in SI units instead (converted on loading, see :data:`PHYSICAL_KEYS`), and its
+    outputs carry physical columns too."""
+    EI: float = 1.0
+    L: float = 1.0
+
+    def __post_init__(self):
+        object.__setattr__(self, "EI", _number("units.EI", self.EI, low=0.0, low_open=True))
+        object.__setattr__(self, "L", _number("units.L", self.L, low=0.0, low_open=True))
+
+    @property
+    def physical(self) -> bool:
+        return (self.EI, self.L) != (1.0, 1.0)
+
+    @property
+    def force(self) -> float:
+        """The force unit EI/L^2 in N."""
+        return self.EI / self.L ** 2
+
+
+# key -> (SI unit, exponent of L, exponent of EI) in the nondimensional value = physical * L^a * EI^b
+PHYSICAL_KEYS = {"channel.h": ("m", -1, 0), "clamp.alpha": ("N/m", 3, -1), "clamp.beta": ("N m/rad", 1, -1),
+                 "clamp.preload": ("N", 2, -1), "loading.feed": ("m", -1, 0)}
+
 SECTIONS = {"channel": Channel, "rod": Rod, "clamp": Clamp, "walls": Walls,
-            "loading": Loading, "solver": Solver, "contact": Contact}
+            "loading": Loading, "solver": Solver, "contact": Contact, "units": Units}
 
 
 @dataclass(frozen=True)
@@ -195,6 +222,7 @@ class Scene:
     loading: Loading = field(default_factory=Loading)
     solver: Solver = field(default_factory=Solver)
     contact: Contact = field(default_factory=Contact)
+    units: Units = field(default_factory=Units)
 
     def __post_init__(self):
         n, h = self.rod.segments, self.channel.h
@@ -241,12 +269,28 @@ class Scene:
         return scene_from_dict(sections)
 
     def to_dict(self) -> dict:
-        """The scene as nested sections (infinite values stay float inf)."""
+        """The scene as nested sections, nondimensional, with its ``units`` (inf stays float inf)."""
         return {name: dataclasses.asdict(getattr(self, name)) for name in SECTIONS}
 
 
+def to_nondimensional(data: dict) -> dict:
+    """A scenario table with ``[units]``: its PHYSICAL_KEYS converted from SI to nondimensional values."""
+    units = data.get("units")
+    if not isinstance(units, dict):
+        return data
+    scale = Units(**{k: v for k, v in units.items() if k in ("EI", "L")})
+    out = {k: dict(v) if isinstance(v, dict) else v for k, v in data.items()}
+    for key, (_, a, b) in PHYSICAL_KEYS.items():
+        section, name = key.split(".")
+        table = out.get(section)
+        if isinstance(table, dict) and name in table:
+            value = _number(key, table[name], allow_inf=True)
+            table[name] = value * scale.L ** a * scale.EI ** b
+    return out
+
+
 def scene_from_dict(data: dict) -> Scene:
-    """Build a Scene from ``{section: {key: value}}``; unknown sections or keys are errors."""
+    """Build a Scene from nondimensional ``{section: {key: value}}``; unknown sections or keys are errors."""
     if not isinstance(data, dict):
         raise ScenarioError("a scenario must be a table of sections")
     parts = {}
