@@ -36,6 +36,8 @@ BRANCH_KICK = 0.02      # kick amplitude along the unstable mode: largest angle 
 UNSTABLE_TOL = 1e-4     # stability indicator below -UNSTABLE_TOL: unstable
 PENETRATION_LIMIT = 0.02  # a converged state deeper in a wall than this fraction of h is an error
 JUMP_FRACTION = 0.25    # a load step that moves some node by more than this fraction of h is a jump
+RETRIES = 2             # a failed relaxation is tried again this many times ...
+RETRY_DT_FACTOR = 0.25  # ... each time with the pseudo-time step scaled by this
 STRAIGHT_TOL = 1e-9     # l - L below this (L): the rod is straight (inextensible: F indeterminate)
 B_FORCE_RTOL = 1e-6     # |F_B - F_Bmax| tolerance of the slip search, relative to max(F_Bmax, 4 pi^2)
 B_MAX_EVALS = 40        # relaxations allowed in one slip search
@@ -108,7 +110,18 @@ def _relax_at(q0, l, dlA, hist: _History, rod: RodParams, rp: RelaxParams) -> _E
     if straight:
         status, iters, res, mux, muy, nev = CONVERGED, 0, 0.0, 0.0, 0.0, 0
     else:
+        q_start = q.copy()
         status, iters, res, mux, muy, nev = relax(q, l, rod, rp, xref, tprev)
+        retry_rp = rp
+        for _ in range(RETRIES):
+            if status == CONVERGED:
+                break
+            # a failed relaxation is retried from the same guess with a smaller pseudo-time step: the
+            # equilibrium does not depend on it, only the transient's stability does
+            retry_rp = retry_rp._replace(dt=retry_rp.dt * RETRY_DT_FACTOR)
+            q = q_start.copy()
+            status, more, res, mux, muy, nev2 = relax(q, l, rod, retry_rp, xref, tprev)
+            iters, nev = iters + more, nev + nev2
     x, y, normal, wall, tfric, slip, fy, e_bend, e_total = equilibrium_state(q, l, rod, xref, tprev)
     j = np.arange(n + 1)
     FB = (-e_bend - np.dot(fy, y) - np.dot(tfric, x - cref * j * l / n) + mux * x[n] + muy * y[n]) / l

@@ -164,11 +164,7 @@ FIRE_CASES = [
     # failed at step 16 (residual ~1e3) before 0cfaeaa's mass/FIRE changes; converge now: regression guards
     pytest.param({"loading.feed": 3.36 * 0.05 ** 2, "loading.steps": 20}, id="default-scene-20-steps"),
     pytest.param({"channel.h": 0.02, "loading.feed": 3.36 * 0.02 ** 2, "loading.steps": 20}, id="h0.02-20-steps"),
-    pytest.param({"channel.h": 0.01, "clamp.alpha": 10.0, "loading.feed": 1e-4, "loading.steps": 10},
-                 id="h0.01-alpha10-unloading", marks=pytest.mark.xfail(strict=True, reason=(
-                     "FIRE (the default method) does not converge where kinetic damping does: h = 0.01, "
-                     "clamp.alpha = 10, feed 1 h^2 in 10 steps, 101 segments fails at unloading step 13 "
-                     "(Delta_lA = 7e-5, residual 3.4e6 after 20000 iterations)"))),
+
 ]
 
 
@@ -179,3 +175,14 @@ def test_default_method_converges_where_kinetic_damping_does(changes):
     fire = rodsim.simulate(base).history
     before = kinetic["dlA"] < NO_JUMP_FEED * base.channel.h ** 2
     assert np.allclose(fire["FA"][before], kinetic["FA"][before], rtol=1e-4, atol=1e-6)
+
+
+def test_fire_converges_with_a_soft_clamp():
+    """FIRE failed here (unloading step 13, residual 3.4e6) until failed relaxations were retried with a
+    smaller pseudo-time step (rodsim.solver.RETRIES). The soft clamp is multistable, so FIRE and kinetic
+    damping may end on different stable branches (README, limits): only convergence is checked."""
+    scene = rodsim.Scene().with_(**{"rod.segments": 101, "channel.h": 0.01, "clamp.alpha": 10.0,
+                                    "loading.feed": 1e-4, "loading.steps": 10})
+    r = rodsim.simulate(scene)
+    assert r.solver_stats["unconverged_steps"] == 0
+    assert r.solver_stats["max_penetration"] < 1e-3 * 0.01
