@@ -6,7 +6,8 @@ Scene: the frictionless rigid-clamp load curve of benchmarks/speed_accuracy.py (
 symmetry, feed 2.8 h^2), FIRE with the banded mass, tol 1e-7. (a) N = 50..800 at 28 load steps;
 (b) N = 100 at 25..400 load steps over the same feed. For each point: the solve time after compilation
 (best of ``--repeat``), iterations and force evaluations per load step, the time per force evaluation,
-the error in F_A against the elastica, and peak memory two ways: the tracemalloc peak of one run in this
+the error in F_A against the elastica (max over the load steps, and at the last step, 2.8 h^2: the max
+depends on where the step grid falls after first contact, where F_A(Delta_lA) is steep), and peak memory two ways: the tracemalloc peak of one run in this
 process (Python and NumPy allocations of the run itself) and the maximum resident set of a subprocess
 (``resource.getrusage(RUSAGE_SELF).ru_maxrss`` after a warm-up run and after the run: the baseline of
 the interpreter, NumPy, Numba and its cache, and the increase the run adds).
@@ -86,6 +87,7 @@ def run_case(n: int, steps: int, repeat: int, rss: bool) -> dict:
            "us_per_force_evaluation": 1e6 * min(times) / st["force_evaluations"],
            "unconverged_steps": st["unconverged_steps"],
            "max_rel_error_FA": float(np.max(np.abs(best.history["FA"] / th - 1.0))),
+           "rel_error_FA_end": float(abs(best.history["FA"][-1] / th[-1] - 1.0)),
            "tracemalloc_peak_MiB": traced_peak / 2**20}
     if rss:
         base, peak = rss_kib(n, steps)
@@ -160,7 +162,7 @@ def plot(seg_rows, step_rows, slopes, path):
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="N <= 400 and steps <= 200 (< 1 min)")
-    parser.add_argument("--repeat", type=int, default=2, help="runs per point; the best time is kept")
+    parser.add_argument("--repeat", type=int, default=3, help="runs per point; the best time is kept")
     parser.add_argument("--no-rss", action="store_true", help="skip the max-RSS subprocesses")
     parser.add_argument("--json", type=Path, default=None,
                         help="default benchmarks/results/scaling.json (_quick.json with --quick)")
@@ -183,12 +185,12 @@ def main(argv=None) -> int:
     local = [slope([a["segments"], b["segments"]], [a["solve_s"], b["solve_s"]]) for a, b in zip(seg_rows, seg_rows[1:])]
 
     cols = (f"{'solve ms':>9s} {'ms/step':>8s} {'iter/step':>9s} {'evals/step':>10s} {'us/eval':>8s} {'unconv':>6s} "
-            f"{'err FA':>8s} {'traced MiB':>10s}" + ("" if args.no_rss else f" {'RSS MiB':>8s} {'+RSS':>6s}"))
+            f"{'err FA':>8s} {'at end':>8s} {'traced MiB':>10s}" + ("" if args.no_rss else f" {'RSS MiB':>8s} {'+RSS':>6s}"))
 
     def line(r, first):
         return (f"{1e3 * r['solve_s']:9.2f} {r['per_step_ms']:8.3f} {r['iterations_per_step']:9.1f} "
                 f"{r['force_evaluations_per_step']:10.1f} {r['us_per_force_evaluation']:8.2f} {r['unconverged_steps']:6d} "
-                f"{r['max_rel_error_FA']:8.1e} {r['tracemalloc_peak_MiB']:10.2f}"
+                f"{r['max_rel_error_FA']:8.1e} {r['rel_error_FA_end']:8.1e} {r['tracemalloc_peak_MiB']:10.2f}"
                 + ("" if args.no_rss else f" {r['rss_peak_MiB']:8.1f} {r['rss_increase_MiB']:6.1f}")
                 + f"   x{r['solve_s'] / first:.2f}")
 

@@ -14,7 +14,7 @@ import numpy as np
 import scipy.linalg
 from threadpoolctl import threadpool_limits
 
-from .kernels.forces import generalized_forces
+from .kernels.forces import generalized_forces, work_arrays
 from .kernels.mass import assemble_banded
 from .kernels.params import RodParams
 
@@ -23,8 +23,7 @@ _FD_STEP = 1e-7      # rad, central differences of the generalized forces
 
 def _forces(q, l, p: RodParams, xref, tprev):
     n = p.n
-    work = [np.empty(n + 1), np.empty(n + 1), np.empty(n), np.empty(n), np.empty(n + 1), np.empty(n + 1),
-            np.empty(n + 1), np.empty(n + 1, np.int8), np.empty(n + 1), np.empty(n + 1, np.bool_)]
+    work = work_arrays(n)
     Q = np.empty(n + 1)
     generalized_forces(q, l, p, xref, tprev, *work, Q)
     return Q, work[1], work[6]

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from rodsim.kernels.forces import generalized_forces
+from rodsim.kernels.forces import generalized_forces, work_arrays
 from rodsim.kernels.mass import apply_inverse, assemble_banded, diagonal_mass, factor_banded
 from rodsim.kernels.params import RodParams
 
@@ -15,8 +15,7 @@ def _params(rigid=True, alpha=0.0, beta=0.0, mu=0.0):
 
 def _energy_and_forces(q, l, p):
     n = p.n
-    arrays = [np.empty(n + 1), np.empty(n + 1), np.empty(n), np.empty(n), np.empty(n + 1), np.empty(n + 1),
-              np.empty(n + 1), np.empty(n + 1, np.int8), np.empty(n + 1), np.empty(n + 1, np.bool_)]
+    arrays = work_arrays(n)
     Q = np.empty(n + 1)
     zeros = np.zeros(n + 1)
     e = generalized_forces(q, l, p, zeros, zeros, *arrays, Q)

@@ -103,6 +103,13 @@ def nodal_to_generalized(n, ds, sn, cs, fx, fy, Q):
 
 
 @njit(cache=True)
+def work_arrays(n):
+    """The nodal work arrays generalized_forces fills: ``(x, y, sn, cs, fx, fy, normal, wall, tfric, slip)``."""
+    return (np.empty(n + 1), np.empty(n + 1), np.empty(n), np.empty(n), np.empty(n + 1), np.empty(n + 1),
+            np.empty(n + 1), np.empty(n + 1, dtype=np.int8), np.empty(n + 1), np.empty(n + 1, dtype=np.bool_))
+
+
+@njit(cache=True)
 def generalized_forces(q, l, p, xref, tprev, x, y, sn, cs, fx, fy, normal, wall, tfric, slip, Q):
     """All forces at configuration q and length l; fills the work arrays, returns the elastic energy.
 

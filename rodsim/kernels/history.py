@@ -7,7 +7,7 @@ at the end of the previous step. Its position there is the stick anchor of the w
 import numpy as np
 from numba import njit
 
-from .forces import bending, generalized_forces
+from .forces import bending, generalized_forces, work_arrays
 
 
 @njit(cache=True)
@@ -48,16 +48,7 @@ def equilibrium_state(q, l, p, xref, tprev):
     ``e_total`` bending + clamp springs + wall penalty.
     """
     n = p.n
-    x = np.empty(n + 1)
-    y = np.empty(n + 1)
-    sn = np.empty(n)
-    cs = np.empty(n)
-    fx = np.empty(n + 1)
-    fy = np.empty(n + 1)
-    normal = np.empty(n + 1)
-    tfric = np.empty(n + 1)
-    wall = np.empty(n + 1, dtype=np.int8)
-    slip = np.empty(n + 1, dtype=np.bool_)
+    x, y, sn, cs, fx, fy, normal, wall, tfric, slip = work_arrays(n)
     Q = np.empty(n + 1)
     e_total = generalized_forces(q, l, p, xref, tprev, x, y, sn, cs, fx, fy, normal, wall, tfric, slip, Q)
     scratch = np.zeros(n + 1)

@@ -11,7 +11,7 @@ Status codes returned: 0 converged, 1 iteration limit, 2 diverged (non-finite st
 import numpy as np
 from numba import njit
 
-from .forces import generalized_forces
+from .forces import generalized_forces, work_arrays
 from .geometry import constraint_rows, end_point
 from .mass import (STICK_RANK, apply_inverse, assemble_banded, diagonal_mass, factor_banded, quadratic_form,
                    stick_correction, stick_springs)
@@ -174,18 +174,9 @@ def relax(q, l, p, r, xref, tprev):
     n = p.n
     m = n + 1
     ds = l / n
-    x = np.empty(n + 1)
-    y = np.empty(n + 1)
-    sn = np.empty(n)
-    cs = np.empty(n)
-    fx = np.empty(n + 1)
-    fy = np.empty(n + 1)
-    normal = np.empty(n + 1)
-    tfric = np.empty(n + 1)
-    wall = np.empty(n + 1, dtype=np.int8)
+    x, y, sn, cs, fx, fy, normal, wall, tfric, slip = work_arrays(n)
     wall_prev = np.full(n + 1, np.int8(9))
     near_wall = np.zeros(n + 1)
-    slip = np.empty(n + 1, dtype=np.bool_)
     Q = np.empty(m)
     Q_prev = np.zeros(m)
     a = np.empty(m)
