@@ -133,7 +133,7 @@ def plot(rows, front, tols, path):
             t = [r["solve_s"] for r in pts]
             e = [r["max_rel_error_FA"] for r in pts]
             ax.plot(t, e, styles[k % len(styles)], color=color, marker=markers[k % len(markers)], ms=5,
-                    mfc="none" if k else color, lw=1.1, alpha=0.85, label=f"{label(method, mass)}, tol {tol:g}")
+                    mfc="none" if k else color, lw=1.1, alpha=0.85)
             bad = [r for r in pts if r["unconverged_steps"]]
             if bad:
                 ax.plot([r["solve_s"] for r in bad], [r["max_rel_error_FA"] for r in bad], "x", color="k", ms=9)
@@ -156,12 +156,22 @@ def plot(rows, front, tols, path):
     ax.set_ylabel(r"max $|F_A/F_{A,\mathrm{elastica}} - 1|$")
     ax.set_title(f"Frictionless rigid clamp, h = {H}, mirror, feed {FEED_H2} h$^2$: points along N")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=6.5, ncol=2, loc="upper right")
+    from matplotlib.lines import Line2D
+    method_handles = [Line2D([], [], color=c, lw=2, label=label(*v)) for v, c in colors.items()]
+    tol_handles = [Line2D([], [], color="0.3", ls=styles[k % len(styles)], marker=markers[k % len(markers)],
+                          mfc="none" if k else "0.3", label=f"tol {tol:g}") for k, tol in enumerate(tols)]
+    star = Line2D([], [], ls="none", marker="*", ms=13, mfc="gold", color="k", label="Pareto front")
+    extra = [Line2D([], [], ls="none", marker="x", color="k", ms=9, label="unconverged steps")] \
+        if any(r.get("unconverged_steps") for r in rows if not r["failed"]) else []
+    ax.legend(handles=method_handles + tol_handles + [star] + extra, fontsize=8, loc="upper right")
     ax2.set_xscale("log")
     ax2.set_yscale("log")
+    ns = sorted({r["segments"] for r in rows})
+    ax2.set_xticks(ns, [str(n) for n in ns])
+    ax2.minorticks_off()
     ax2.set_xlabel("segments N")
     ax2.set_ylabel("iterations per load step")
-    ax2.set_title(f"tol {min(tols):g}")
+    ax2.set_title(f"iterations per load step, tol {min(tols):g}")
     ax2.grid(True, which="both", alpha=0.3)
     ax2.legend(fontsize=8)
     fig.tight_layout()
