@@ -106,12 +106,14 @@ def fit(rows, xkey):
             "iterations_per_step": slope(x, [r["iterations_per_step"] for r in rows]),
             "time_per_force_evaluation": slope(x, [r["us_per_force_evaluation"] for r in rows]),
             "tracemalloc_peak": slope(x, [r["tracemalloc_peak_MiB"] for r in rows]),
-            "error_FA": slope(x, [r["max_rel_error_FA"] for r in rows])}
+            "error_FA": slope(x, [r["max_rel_error_FA"] for r in rows]),
+            "error_FA_end": slope(x, [r["rel_error_FA_end"] for r in rows])}
 
 
 def plot(seg_rows, step_rows, slopes, path):
     import matplotlib
     matplotlib.use("Agg")
+    import matplotlib.ticker
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, 3, figsize=(14, 4.4))
@@ -121,6 +123,8 @@ def plot(seg_rows, step_rows, slopes, path):
     ax.loglog(n, t, "o-", color="C0", label=f"FIRE (banded), slope {slopes['segments']['time']:.2f}")
     for p, ls in ((1.0, ":"), (1.5, "--")):
         ax.loglog(n, t[0] * (n / n[0]) ** p, ls, color="0.5", lw=1, label=f"N^{p:g} from the first point")
+    ax.set_xticks(n, [f"{int(v)}" for v in n])
+    ax.xaxis.set_minor_locator(matplotlib.ticker.NullLocator())
     ax.set_xlabel("segments N")
     ax.set_ylabel("solve time [s]")
     ax.set_title(f"time against N ({STEPS} load steps, tol {TOL:g})")
@@ -135,23 +139,28 @@ def plot(seg_rows, step_rows, slopes, path):
     ax2 = ax.twinx()
     ax2.semilogx(s, [r["iterations_per_step"] for r in step_rows], "^--", color="C2", ms=4)
     ax2.set_ylabel("iterations per load step", color="C2")
+    ax.set_xticks(s, [f"{int(v)}" for v in s])
+    ax.xaxis.set_minor_locator(matplotlib.ticker.NullLocator())
+    ax2.xaxis.set_minor_locator(matplotlib.ticker.NullLocator())
     ax.set_xlabel("load steps over the feed 2.8 h$^2$")
     ax.set_ylabel("solve time [s]")
     ax.set_title("time against load-step count")
-    ax.legend(fontsize=8, loc="upper left")
+    ax.legend(fontsize=8, loc="lower right")
     ax.grid(True, which="both", alpha=0.3)
 
     ax = axes[2]
     ax.loglog(n, [r["tracemalloc_peak_MiB"] for r in seg_rows], "o-", color="C3",
               label=f"tracemalloc peak of a run, slope {slopes['segments']['tracemalloc_peak']:.2f}")
     if "rss_peak_MiB" in seg_rows[0]:
-        ax.loglog(n, [r["rss_peak_MiB"] for r in seg_rows], "o--", color="C4", label="process max RSS")
-        ax.loglog(n, [max(r["rss_increase_MiB"], 1e-2) for r in seg_rows], "o:", color="C5",
-                  label="max RSS increase over the warm process")
+        inc = max(r["rss_increase_MiB"] for r in seg_rows)
+        ax.loglog(n, [r["rss_peak_MiB"] for r in seg_rows], "o--", color="C4",
+                  label=f"process max RSS (the run adds at most {inc:.1f} MiB\nto the interpreter + NumPy + Numba peak)")
+    ax.set_xticks(n, [f"{int(v)}" for v in n])
+    ax.xaxis.set_minor_locator(matplotlib.ticker.NullLocator())
     ax.set_xlabel("segments N")
     ax.set_ylabel("MiB")
     ax.set_title(f"peak memory ({STEPS} load steps)")
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=7.5, loc="center right")
     ax.grid(True, which="both", alpha=0.3)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -206,12 +215,12 @@ def main(argv=None) -> int:
     print(f"\nlog-log slopes (np.polyfit): time ~ N^{a['time']:.2f} (iterations per step ~ N^{a['iterations_per_step']:.2f}, "
           f"time per force evaluation ~ N^{a['time_per_force_evaluation']:.2f}; local slopes "
           + ", ".join(f"{x:.2f}" for x in local)
-          + f"); error in F_A ~ N^{a['error_FA']:.2f}; traced peak memory ~ N^{a['tracemalloc_peak']:.2f}")
+          + f"); error in F_A ~ N^{a['error_FA']:.2f} (max), N^{a['error_FA_end']:.2f} (at 2.8 h^2); traced peak memory ~ N^{a['tracemalloc_peak']:.2f}")
     print(f"                           time ~ steps^{b['time']:.2f} (iterations per step ~ steps^{b['iterations_per_step']:.2f}); "
           f"traced peak memory ~ steps^{b['tracemalloc_peak']:.2f}")
     # time at fixed accuracy: the error falls as N^e, so time against the accuracy target
-    e = a["error_FA"]
-    print(f"at a fixed accuracy target: time ~ error^{a['time'] / e:.2f} (N ~ error^{1 / e:.2f})")
+    print("at a fixed accuracy target: time ~ error^" + " or error^".join(
+        f"{a['time'] / a[k]:.2f} (N ~ error^{1 / a[k]:.2f}, {w})" for k, w in (("error_FA", "max error"), ("error_FA_end", "error at 2.8 h^2"))))
     print(f"issue 5 target 'time no faster than N^1.5': measured slope {a['time']:.2f}")
 
     if args.figure is not None:

@@ -117,6 +117,7 @@ def label(method, mass):
 def plot(rows, front, tols, path):
     import matplotlib
     matplotlib.use("Agg")
+    import matplotlib.ticker
     import matplotlib.pyplot as plt
 
     colors = {("fire", "banded"): "C0", ("kinetic", "banded"): "C1", ("viscous", "banded"): "C2",
@@ -168,7 +169,7 @@ def plot(rows, front, tols, path):
     ax2.set_yscale("log")
     ns = sorted({r["segments"] for r in rows})
     ax2.set_xticks(ns, [str(n) for n in ns])
-    ax2.minorticks_off()
+    ax2.xaxis.set_minor_locator(matplotlib.ticker.NullLocator())
     ax2.set_xlabel("segments N")
     ax2.set_ylabel("iterations per load step")
     ax2.set_title(f"iterations per load step, tol {min(tols):g}")

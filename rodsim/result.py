@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 HISTORY_COLUMNS = ["step", "dlA", "dlB", "FA", "PA", "FB", "PB", "pattern", "B_state", "max_penetration",
-                   "residual", "iterations", "converged", "relaxations", "max_strain", "energy", "work_A",
+                   "residual", "iterations", "converged", "relaxations", "retries", "max_strain", "energy", "work_A",
                    "wall_work", "clamp_work", "asymmetry", "jump", "stability", "n_regions", "regions"]
 
 

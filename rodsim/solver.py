@@ -90,6 +90,7 @@ class _Equilibrium:
     energy: float
     mu: tuple
     stability: float | None = None
+    retries: int = 0
 
 
 def _initial_shape(n: int, amplitude: float = 0.05) -> np.ndarray:
@@ -107,14 +108,15 @@ def _relax_at(q0, l, dlA, hist: _History, rod: RodParams, rp: RelaxParams) -> _E
     material_reference(hist.x, hist.t, hist.theta_b, n, hist.l, l, dlA - hist.dlA, xref, tprev, cref)
     straight = l - rod.L <= STRAIGHT_TOL
     q = np.zeros(n + 1) if straight else (q0.copy() if np.any(q0[:n]) else _initial_shape(n))
+    retries = 0
     if straight:
         status, iters, res, mux, muy, nev = CONVERGED, 0, 0.0, 0.0, 0.0, 0
     else:
         q_start = q.copy()
         status, iters, res, mux, muy, nev = relax(q, l, rod, rp, xref, tprev)
         retry_rp = rp
-        for _ in range(RETRIES):
-            if status == CONVERGED:
+        for retries in range(RETRIES + 1):
+            if status == CONVERGED or retries == RETRIES:
                 break
             # a failed relaxation is retried from the same guess with a smaller pseudo-time step: the
             # equilibrium does not depend on it, only the transient's stability does
@@ -132,7 +134,7 @@ def _relax_at(q0, l, dlA, hist: _History, rod: RodParams, rp: RelaxParams) -> _E
     if rod.mu > 0.0:
         e_total += 0.5 * np.dot(tfric, tfric) / rod.k_stick
     return _Equilibrium(q, l, status, iters, nev, res, FA, PA, FB, PB, x, y, normal, wall, tfric, slip,
-                        xref, tprev, e_total, (mux, muy))
+                        xref, tprev, e_total, (mux, muy), retries=retries)
 
 
 def _straight(eq: _Equilibrium, force: float) -> _Equilibrium:
@@ -151,6 +153,7 @@ def _slip_search(trial: _Equilibrium, target, dlA, hist: _History, rod: RodParam
     """
     tol = B_FORCE_RTOL * max(abs(target), 4.0 * math.pi ** 2)
     L = rod.L
+    retries = trial.retries
     a = (trial.l, trial.FB - target, trial)       # the trial end
     b = None                                      # the other end, once the sign changes
     width = max(abs(trial.l - hist.l), 1e-9)
@@ -162,6 +165,8 @@ def _slip_search(trial: _Equilibrium, target, dlA, hist: _History, rod: RodParam
             c = L + 2 * STRAIGHT_TOL
         guess = (b[2] if b is not None and abs(b[0] - c) < abs(a[0] - c) else a[2]).q
         eq = _relax_at(guess, c, dlA, hist, rod, rp)
+        retries += eq.retries
+        eq.retries = retries
         g = eq.FB - target
         if eq.status != CONVERGED or abs(g) <= tol:
             return eq, k
@@ -262,12 +267,13 @@ def simulate(scene: Scene, progress: bool = False) -> Result:
                         break
                     kick = eq.q + BRANCH_KICK * rod.h * mode
                     new = _relax_at(kick, eq.l, dlA, hist, rod, rp)
+                    new.retries += eq.retries
                     relaxations += 1
                     if new.status != CONVERGED:
                         break
                     eq, switched = new, True
                 if slipping and switched and abs(eq.FB) > FBmax * (1 + B_FORCE_RTOL):
-                    eq, k = _slip_search(eq, math.copysign(FBmax, eq.FB), dlA, hist, rod, rp)
+                    eq, k = _slip_search(eq, math.copysign(FBmax, eq.FB), dlA, hist, rod, rp)  # keeps retries
                     relaxations += k
             total_relax += relaxations
             if eq.status != CONVERGED:
@@ -306,7 +312,7 @@ def simulate(scene: Scene, progress: bool = False) -> Result:
                 "pattern": pattern_label(regions), "B_state": "slipping" if slipping else "stuck",
                 "max_penetration": penetration,
                 "residual": eq.residual, "iterations": eq.iterations,
-                "converged": eq.status == CONVERGED, "relaxations": relaxations,
+                "converged": eq.status == CONVERGED, "relaxations": relaxations, "retries": eq.retries,
                 "max_strain": float(np.max(np.abs(seg / (eq.l / n) - 1.0))),
                 "energy": eq.energy, "work_A": work_A, "wall_work": wall_work, "clamp_work": clamp_work,
                 "asymmetry": float(np.max(np.abs(eq.y - eq.y[::-1])) / rod.h), "jump": jump,
@@ -330,6 +336,7 @@ def simulate(scene: Scene, progress: bool = False) -> Result:
              "force_evaluations": total_evals,
              "iterations_per_step": total_iters / len(rows),
              "unconverged_steps": int(np.sum(~history["converged"])),
+             "retried_steps": int(np.sum(history["retries"] > 0)),
              "max_residual": float(np.max(history["residual"])),
              "max_strain": float(np.max(history["max_strain"])),
              "max_penetration": float(np.max(history["max_penetration"])),

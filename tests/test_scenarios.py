@@ -84,9 +84,18 @@ def _secondary_buckling(r):
     assert H["FA"][both].max() > 1.5 * H["FA"][k]      # F_A rises steeply once both walls hold the rod
 
 
+def _coronary_guidewire(r):
+    """The wire buckles, slides on the vessel wall and protrudes out of the lesion at F_Bmax = 2 N."""
+    H, u = r.history, r.scene.units
+    assert u.physical and "rolling_sliding_point" in H["pattern"]
+    slipping = (H["B_state"] == "slipping") & (np.arange(len(H["step"])) < r.scene.loading.steps)
+    assert slipping.sum() >= 5
+    assert np.allclose(H["FB"][slipping] * u.force, 2.0, rtol=1e-3)
+
+
 CHECKS = {"rolling_point": _rolling_point, "rolling_sliding_point": _rolling_sliding_point,
           "protrusion": _protrusion, "hysteresis": _hysteresis, "elastic_clamp": _elastic_clamp,
-          "secondary_buckling": _secondary_buckling}
+          "secondary_buckling": _secondary_buckling, "coronary_guidewire": _coronary_guidewire}
 
 FILES = sorted(p for p in SCENARIOS.glob("*.toml") if p.stem not in NOT_PATTERN_SCENARIOS)
 

@@ -51,7 +51,7 @@ def test_grid_table_and_failed_point(tmp_path):
     assert all(r["status"] == "ok" and r["error"] == "" for r in ok)
     assert all(float(r["slip_FA"]) == pytest.approx(2 * float(r["clamp.preload"]), rel=0.05) for r in ok)
     assert bad["status"] == "failed" and bad["solver.max_iter"] == "2"
-    assert "RelaxationError" in bad["error"] and "did not converge after 2 iterations" in bad["error"]
+    assert "RelaxationError" in bad["error"] and "did not converge after" in bad["error"]
     # a second run computes nothing and rewrites the same table
     again = run_sweep(path, tmp_path / "out", workers=1, progress=False)
     assert again["computed"] == 0 and again["skipped"] == 5

@@ -4,10 +4,11 @@ Frictionless walls: the state depends only on the length l = 1 + dlA - dlB insid
 Rigid clamp: free (closed form), symmetric point contact, symmetric line contact, up to the
 clamped-clamped buckling of the flat segment (P b^2 = 4 pi^2, where the computed range ends).
 Elastic clamp: free and off-centre point contact, up to the start of line contact (line contact
-with an elastic clamp is not computed). Wall friction (_friction, DRAFT, not reachable from the
-public entry): point contact tracked incrementally (stick = rolling_point with the excess length
-e2 of the span beyond the contact frozen; slip = rolling_sliding_point with f = +-mu1 N); its
-stick/slip switching gives inconsistent slip directions and is not validated.
+with an elastic clamp is not computed). Wall friction (_friction; B stuck, FBmax = inf): point
+contact tracked incrementally by a return mapping on the slip of the material at the contact
+(rolling_point: e2, the excess length of the span between the contact and B, frozen;
+rolling_sliding_point: f = sign(d e2) mu N); see the section "wall friction" below. Validated for
+the rigid clamp (tests/theory/test_friction.py, tests/test_validation_friction.py).
 Friction capacity F_Bmax at B (frictionless walls only): B is stuck while F_B < F_Bmax; at
 F_B = F_Bmax the rod slides out with a frozen shape (dlB grows one to one with dlA).
 """
@@ -169,53 +170,176 @@ def _protrusion_excess(path, FBmax):
 
 
 # ----------------------------------------------------------------------------- wall friction
+# Kinematics of the point contact (B stuck, dlB = 0). Material enters at A, so the material at
+# arclength s from A has the label S = s - dlA. With the contact at arclength s_c and abscissa x_c
+# on the wall (theta = 0 there) the material at the contact moves along the wall with velocity
+#     v_slip = dx_c - dS_c = d(x_c - s_c + dlA) = d e2,   e2 = (l - s_c) - (1 - x_c),
+# the excess length of the span between the contact and B. Rolling without slip freezes e2
+# (closure ("stick", e2)); rolling+sliding has f = sigma mu N with sigma = sign(d e2): the wall's
+# friction on the rod is -f along x (shooting.py), so f > 0 opposes a slip toward B.
+# Tracking is a return mapping per load step: the stick trial (e2 frozen at its value at the end
+# of the previous step) is accepted if |f| <= mu N; otherwise the contact slides with
+# sigma = sign(f_trial), and the slide solution must then move e2 in the direction sigma.
+# F_A = P1 - kappa_A^2/2, F_B = P2 - kappa_B^2/2 (rigid clamp), so F_A - F_B = f.
+TOL_F = 1e-7  # friction-cone and slip-direction tolerances (EI/L^2, L)
+TOL_PEN = 1e-9  # penetration tolerance (L)
+
+
+class FrictionStateError(RuntimeError):
+    """A tracked state violates residual, penetration, N >= 0, |f| <= mu N or the slip direction."""
+
+
+def _check(s, h, mu, where):
+    N, f = s.cN[0], s.f
+    bad = []
+    if not s.res < 1e-8:
+        bad.append(f"residual {s.res:.2e}")
+    if s.ymax - h > TOL_PEN:
+        bad.append(f"penetration {s.ymax - h:.2e}")
+    if N < -TOL_F:
+        bad.append(f"N = {N:.3e} < 0")
+    if abs(f) > mu * N + TOL_F * (1 + abs(N)):
+        bad.append(f"|f| = {abs(f):.6e} > mu N = {mu * N:.6e}")
+    if bad:
+        raise FrictionStateError(f"{where}: " + ", ".join(bad))
+
+
+def _stick_onset_ratio(h, ta, tb, z_c, l1, e2):
+    """|f|/N of the stick branch as it leaves the first-contact state (N = 0 there)."""
+    dl = 1e-6 * h**2
+    s = pt.gen_point(l1 + dl, h, ta, tb, ("stick", e2), z_c, "rolling_point")
+    return abs(s.f) / s.cN[0], s
+
+
+def _cone_event(h, ta, tb, e2, sigma, mu, z, l0, l1):
+    """l between l0 and l1 where the stick branch (e2 frozen, continued from z at l0) reaches
+    f = sigma mu N (signed: no trivial root at N = f = 0); bracketed on g = sigma f - mu N."""
+    ls = np.linspace(l0, l1, max(2, int(np.ceil(abs(l1 - l0) / (MAX_SUBSTEP * h**2))) + 1))
+    zs, gs = [np.asarray(z, float)], []
+    for l in ls:
+        s = pt.gen_point(l, h, ta, tb, ("stick", e2), zs[-1], "rolling_point")
+        zs.append(s.z)
+        gs.append(sigma * s.f - mu * s.cN[0])
+        if gs[-1] > 0:
+            break
+    k = len(gs) - 1
+    if k == 0 or gs[-1] <= 0:
+        return ls[k]
+    za = zs[k]  # the state at ls[k - 1]
+
+    def g(l):
+        s = pt.gen_point(l, h, ta, tb, ("stick", e2), za, "rolling_point")
+        return sigma * s.f - mu * s.cN[0]
+    return brentq(g, min(ls[k - 1], ls[k]), max(ls[k - 1], ls[k]), xtol=1e-15)
+
+
+def _slip_stop_event(h, ta, tb, sigma, mu, z, l0, l1, reversed_path):
+    """Where the slip velocity vanishes between l0 and l1 while sliding: at a reversal of the load
+    path it is the turning point l0; otherwise the extremum of e2 along the slide branch."""
+    if reversed_path:
+        return l0
+    from scipy.optimize import minimize_scalar
+
+    def neg(l):
+        return -sigma * pt.gen_point(l, h, ta, tb, ("slide", sigma * mu), z, "").info["e2"]
+    return minimize_scalar(neg, bounds=(min(l0, l1), max(l0, l1)), method="bounded",
+                           options={"xatol": 1e-14}).x
+
+
+MAX_SUBSTEP = 0.025  # continuation sub-step in l (units of h^2): keeps Newton on the tracked branch
+
+
+def _solve(h, ta, tb, closure, z, l0, l1, label):
+    """Point-contact state at l1 by continuation from the state z at l0 (sub-steps of at most
+    MAX_SUBSTEP h^2: a full load step from a distant guess can converge to another equilibrium)."""
+    n = max(1, int(np.ceil(abs(l1 - l0) / (MAX_SUBSTEP * h**2))))
+    for l in np.linspace(l0, l1, n + 1)[1:]:
+        s = pt.gen_point(l, h, ta, tb, closure, z, label)
+        z = s.z
+    return s
+
+
 def _friction(h, path_dlA, ta, tb, mu):
-    """Point contact with Coulomb friction mu, tracked step by step along the given dlA path."""
+    """Point contact with Coulomb friction mu (B stuck), tracked step by step along the dlA path."""
     path = _Path(h, ta, tb)
     rows = empty_rows(path_dlA.size)
     d1 = path.events[0]["dlA"]
-    trans = [transition(d1, path.events[0]["FA"], "none", "rolling_point", "first_contact")]
     if path.rigid:
         s = path.state(d1)
         z_c = np.r_[s.z, (1 + d1) / 2, 0.0, 0.0]
     else:
-        z_c = path.z_contact
-    mode, z, e2f, prev, closure = "free", z_c, None, None, None
+        z_c = np.asarray(path.z_contact[:6], float)
+    l1 = 1 + d1
+    e2_c = pt.gen_point_state(z_c, l1, h, ta, tb, ("free",), 0.0, "").info["e2"]
+    ratio, _ = _stick_onset_ratio(h, ta, tb, z_c, l1, e2_c)
+    onset = "rolling_point" if ratio <= mu else "rolling_sliding_point"
+    trans = []
+    mode, z, e2, sigma, d_prev = "free", z_c, e2_c, 0.0, None
     for i, d in enumerate(path_dlA):
         l = 1 + d
-        if mode == "free":
-            if d <= d1:
+        rev = i >= 2 and (path_dlA[i - 1] - path_dlA[i - 2]) * (d - path_dlA[i - 1]) < 0
+        if mode == "free" or d <= d1:
+            if d > d1 and mode == "free":  # contact made within this step
+                trans.append(transition(d1, path.events[0]["FA"], "none", onset, "first_contact"))
+                mode, z, e2, l_prev, sigma = ("stick" if onset == "rolling_point" else "slide"), z_c, e2_c, l1, 0.0
+            else:
+                if mode != "free":  # contact lost within this step (N reached 0 at d1)
+                    label = "rolling_point" if mode == "stick" else "rolling_sliding_point"
+                    trans.append(transition(d1, path.events[0]["FA"], label, "none", "contact_loss"))
+                    mode = "free"
                 _fill(rows, i, path.state(d), h)
+                d_prev = d
                 continue
-            mode, z, e2f = "stick", z_c, pt.gen_point_state(z_c, 1 + d1, h, ta, tb, ("free",), 0,
-                                                            "").info["e2"]
-        closure = ("stick", e2f) if mode == "stick" else ("slide", sigma * mu)
-        label = "rolling_point" if mode == "stick" else "rolling_sliding_point"
-        s = pt.gen_point(l, h, ta, tb, closure, z, label)
-        if mode == "stick" and abs(s.f) > mu * s.cN[0] + TOL_N:
-            dslip, se = pt.gen_point_event(h, ta, tb, closure, np.r_[z, 1 + path_dlA[i - 1]], ("slip", mu))
-            sigma = np.sign(s.f)
-            trans.append(transition(dslip, se.FA, "rolling_point", "rolling_sliding_point", "stick_to_slip"))
-            mode, closure, label = "slide", ("slide", sigma * mu), "rolling_sliding_point"
-            s = pt.gen_point(l, h, ta, tb, closure, se.z, label)
-        elif mode == "slide" and sigma * (s.info["e2"] - prev.info["e2"]) < 0:
-            trans.append(transition(path_dlA[i - 1], prev.FA, "rolling_sliding_point", "rolling_point",
-                                    "slip_to_stick"))
-            mode, e2f, label = "stick", prev.info["e2"], "rolling_point"
-            closure = ("stick", e2f)
-            s = pt.gen_point(l, h, ta, tb, closure, prev.z, label)
-        if s.cN[0] < -TOL_N:
-            dl, se = pt.gen_point_event(h, ta, tb, closure, np.r_[z, 1 + path_dlA[i - 1]], "contact")
+        else:
+            l_prev = 1 + d_prev
+        # stick trial: the material at the contact does not move along the wall
+        st = _solve(h, ta, tb, ("stick", e2), z, l_prev, l, "rolling_point")
+        if abs(st.f) <= mu * st.cN[0] + TOL_F * (1 + abs(st.cN[0])) and st.cN[0] >= -TOL_F:
+            if mode == "slide":
+                lx = _slip_stop_event(h, ta, tb, sigma, mu, z, l_prev, l, rev)
+                sx = pt.gen_point(lx, h, ta, tb, ("slide", sigma * mu), z, "rolling_sliding_point")
+                trans.append(transition(lx - 1, sx.FA, "rolling_sliding_point", "rolling_point",
+                                        "slip_to_stick"))
+            mode, s = "stick", st
+        else:
+            sig_new = float(np.sign(st.f))
+            z0 = z
+            l0 = l_prev
+            if mode == "slide" and sigma != 0 and sig_new != sigma:  # the whole stick range lies in this step
+                lx = _slip_stop_event(h, ta, tb, sigma, mu, z, l_prev, l, rev)
+                sx = _solve(h, ta, tb, ("slide", sigma * mu), z, l_prev, lx, "rolling_sliding_point")
+                trans.append(transition(lx - 1, sx.FA, "rolling_sliding_point", "rolling_point",
+                                        "slip_to_stick"))
+                mode = "stick"
+            if mode == "stick":  # slip starts where the stick branch meets the cone f = sigma mu N
+                lx = _cone_event(h, ta, tb, e2, sig_new, mu, z, l_prev, l)
+                sx = _solve(h, ta, tb, ("stick", e2), z, l_prev, lx, "rolling_point")
+                trans.append(transition(lx - 1, sx.FA, "rolling_point", "rolling_sliding_point",
+                                        "stick_to_slip"))
+                z0, l0 = sx.z, lx
+            sigma = sig_new
+            s = _solve(h, ta, tb, ("slide", sigma * mu), z0, l0, l, "rolling_sliding_point")
+            if sigma * (s.info["e2"] - e2) < -TOL_F * 1e-3 and s.cN[0] >= 0:
+                raise FrictionStateError(f"dlA = {d:.6g}: sliding with sigma = {sigma:+.0f} moves the "
+                                         f"contact material the other way (d e2 = {s.info['e2'] - e2:.3e})")
+            mode = "slide"
+        label = s.pattern
+        if s.cN[0] < -TOL_F:  # contact lost inside the step
+            closure = ("stick", e2) if mode == "stick" else ("slide", sigma * mu)
+            dl, se = pt.gen_point_event(h, ta, tb, closure, np.r_[z, l_prev], "contact")
             trans.append(transition(dl, se.FA, label, "none", "contact_loss"))
             mode = "free"
             _fill(rows, i, path.state(d), h)
+            d_prev = d
             continue
         if s.kappaA < 0:  # the contact curvature has crossed zero: line contact (not computed)
-            dl, se = pt.gen_point_event(h, ta, tb, closure, np.r_[z, 1 + path_dlA[i - 1]], "line")
+            closure = ("stick", e2) if mode == "stick" else ("slide", sigma * mu)
+            dl, se = pt.gen_point_event(h, ta, tb, closure, np.r_[z, l_prev], "line")
             trans.append(transition(dl, se.FA, label, NOT_COMPUTED, "point_to_line"))
             break
+        _check(s, h, mu, f"dlA = {d:.6g} ({label})")
         _fill(rows, i, s, h)
-        z, prev = s.z, s
+        z, e2, d_prev = s.z, s.info["e2"], d
     return rows, trans
 
 
@@ -227,7 +351,10 @@ def elastica_curve(h: float, dlA, alpha: float = np.inf, beta: float = np.inf, m
     h: half channel width (walls y = +-h); dlA: fed lengths in path order (unload=True appends the
     reversed path back to the first value); alpha, beta: clamp spring stiffnesses (EI/L^3, EI/L;
     inf = rigid); mu1: wall friction coefficient; FBmax = 2 mu_B F1: friction capacity of the clamp
-    (EI/L^2; frictionless walls only). Forces are compressive positive, in EI/L^2.
+    (EI/L^2; frictionless walls only: mu1 > 0 with finite FBmax raises NotImplementedError).
+    With mu1 > 0 the path is tracked in the given order (history dependent); a state violating
+    the checks (residual, penetration, N >= 0, |f| <= mu1 N, slip direction) raises
+    FrictionStateError. Forces are compressive positive, in EI/L^2.
     States beyond the computed range (secondary buckling of the flat segment; line contact with
     an elastic clamp or with friction) have pattern NOT_COMPUTED and nan values.
     """
@@ -239,8 +366,10 @@ def elastica_curve(h: float, dlA, alpha: float = np.inf, beta: float = np.inf, m
     path = np.atleast_1d(np.asarray(dlA, dtype=float))
     if unload:
         path = np.r_[path, path[::-1][1:]]
-    if mu1 > 0:  # _friction is a draft: its stick/slip switching is not validated yet
-        raise NotImplementedError("wall friction (mu1 > 0) is not validated yet")
+    if mu1 > 0:
+        if not np.isinf(FBmax):
+            raise NotImplementedError("wall friction with a slipping clamp (finite FBmax) is not computed")
+        rows, trans = _friction(h, path, ta, tb, mu1)
     else:
         rows, trans = _frictionless(h, path, ta, tb, FBmax)
     return TheoryCurve(dlA=path, transitions=sorted(trans, key=lambda t: t["dlA"]) if mu1 == 0
