@@ -47,3 +47,15 @@ def test_bad_scenario_key_is_named(tmp_path, capsys):
 def test_console_script_runs():
     proc = subprocess.run([sys.executable, "-m", "rodsim.cli", "run", "--help"], capture_output=True, text=True)
     assert proc.returncode == 0 and "--set" in proc.stdout
+
+
+def test_animate_a_saved_run(tmp_path):
+    import imageio.v3 as iio
+
+    out = tmp_path / "run"
+    assert main(["run", str(SCENARIOS / "default.toml"), "--out", str(out), *SMALL, "--animate",
+                 "--frames", "6", "--fps", "4"]) == 0
+    assert iio.improps(out / "animation.gif").shape[0] == 6
+    assert main(["animate", str(out), "--frames", "5", "--quiet"]) == 0
+    assert iio.improps(out / "animation.gif").shape[0] == 5
+    assert len(list(iio.imiter(out / "animation.mp4"))) == 5
