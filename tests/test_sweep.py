@@ -1,6 +1,5 @@
 """rodsim sweep: the table, failed points, resuming after a real kill, and a Dask cluster."""
 import csv
-import json
 import os
 import signal
 import subprocess
