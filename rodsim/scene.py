@@ -13,6 +13,7 @@ import numbers
 from dataclasses import dataclass, field
 
 from .errors import ScenarioError
+from .kernels.params import MASSES as KERNEL_MASSES, METHODS as KERNEL_METHODS
 
 MIN_SEGMENTS = 16
 MAX_SEGMENTS = 5000        # the banded solves are O(n), the stability indicator O(n^3)
@@ -21,10 +22,10 @@ MAX_CYCLES = 1000
 MAX_TOL = 1e-3             # EI/L^2: a looser residual no longer describes an equilibrium
 WALL_STIFFNESS_RANGE = (1e3, 1e12)   # EI/L^3 per node: below, the rod passes through the walls
 MAX_H = 0.2
-METHODS = ("fire", "kinetic", "viscous")
+METHODS = tuple(KERNEL_METHODS)
+MASSES = tuple(KERNEL_MASSES)
 SYMMETRIES = ("none", "mirror")
 DEFAULT_DT = {"fire": 1.0, "kinetic": 0.5, "viscous": 1.0}  # pseudo-time steps, in units of the banded mass
-MASSES = ("banded", "diagonal")
 
 
 def _number(name, value, *, low=None, low_open=False, allow_inf=False, integer=False, high=None):

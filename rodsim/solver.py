@@ -26,7 +26,7 @@ from .contact import find_regions, pattern_label, transitions
 from .errors import RelaxationError
 from .kernels.history import equilibrium_state, material_reference
 from .kernels.params import MASSES, METHODS, RelaxParams, RodParams
-from .kernels.relax import CONVERGED, DIVERGED, MAX_ITER, relax
+from .kernels.relax import CONSTRAINT_FAILED, CONVERGED, DIVERGED, MAX_ITER, relax
 from .result import Result
 from .scene import DEFAULT_DT, Scene
 from .stability import stability_margin
@@ -38,10 +38,13 @@ PENETRATION_LIMIT = 0.02  # a converged state deeper in a wall than this fractio
 JUMP_FRACTION = 0.25    # a load step that moves some node by more than this fraction of h is a jump
 RETRIES = 2             # a failed relaxation is tried again this many times ...
 RETRY_DT_FACTOR = 0.25  # ... each time with the pseudo-time step scaled by this
+FIRE_BITZEK_2006 = (5, 1.1, 0.5, 0.1, 0.99)  # N_min, f_inc, f_dec, alpha_start, f_alpha (PRL 97, 170201)
+MAX_STEP_H = 0.1        # largest angle change per relaxation iteration, in units of h (rad)
+BLOWUP_ANGLE = 1.5      # rad: an angle beyond this in a channel means the relaxation diverged
 STRAIGHT_TOL = 1e-9     # l - L below this (L): the rod is straight (inextensible: F indeterminate)
 B_FORCE_RTOL = 1e-6     # |F_B - F_Bmax| tolerance of the slip search, relative to max(F_Bmax, 4 pi^2)
 B_MAX_EVALS = 40        # relaxations allowed in one slip search
-_STATUS = {DIVERGED: "diverged", MAX_ITER: "did not converge", 3: "lost the end constraints"}
+_STATUS = {DIVERGED: "diverged", MAX_ITER: "did not converge", CONSTRAINT_FAILED: "lost the end constraints"}
 
 
 def kernel_params(scene: Scene) -> tuple[RodParams, RelaxParams]:
@@ -52,7 +55,7 @@ def kernel_params(scene: Scene) -> tuple[RodParams, RelaxParams]:
                     math.isinf(c.alpha), math.isinf(c.beta), 1.0)
     dt = s.dt if s.dt > 0.0 else DEFAULT_DT[s.method]
     relax_params = RelaxParams(METHODS[s.method], MASSES[s.mass], dt, s.tol, s.max_iter, s.damping,
-                               5, 1.1, 0.5, 0.1, 0.99, s.symmetry == "mirror", 0.1 * h, 1.5)
+                               *FIRE_BITZEK_2006, s.symmetry == "mirror", MAX_STEP_H * h, BLOWUP_ANGLE)
     return rod, relax_params
 
 

@@ -11,7 +11,6 @@ is stable against asymmetric perturbations. Cost: 2n force evaluations and a den
 from __future__ import annotations
 
 import numpy as np
-import scipy.linalg
 from threadpoolctl import threadpool_limits
 
 from .kernels.forces import generalized_forces, work_arrays
@@ -40,6 +39,7 @@ def stability_margin(q, l, p: RodParams, xref, tprev, mu_x: float, mu_y: float, 
 
 
 def _margin(q, l, p, xref, tprev, mu_x, mu_y, mode):
+    import scipy.linalg  # only runs that ask for the indicator pay for importing it
     n = p.n
     ds = l / n
     dof = n if p.rigid_rot else n + 1

@@ -10,8 +10,6 @@ it leaves the symmetric branch (README, branches).
 """
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 
 import matplotlib
@@ -21,6 +19,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import rodsim
+from rodsim.render.atomic import atomic_path
 from rodsim.theory import elastica_curve, linear_curve
 
 MEDIA = Path(__file__).resolve().parents[1] / "media"
@@ -37,15 +36,8 @@ def _der(h, n, feed_h2, steps, symmetry, tol=3e-8, allow_unconverged=False):
 
 
 def _save(fig, path: Path):
-    fd, tmp = tempfile.mkstemp(suffix=".png", dir=path.parent)
-    os.close(fd)
-    try:
+    with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=110)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
     plt.close(fig)
 
 
