@@ -21,7 +21,7 @@ import rodsim
 
 ROOT = Path(__file__).resolve().parents[1]
 VARIANTS = [("fire", "banded", False), ("kinetic", "banded", False), ("viscous", "banded", False),
-            ("fire", "diagonal", False), ("fire", "banded", True)]
+            ("fire", "diagonal", False), ("newton", "banded", False), ("fire", "banded", True)]
 COMPILE_PROBE = "import rodsim, sys; r = rodsim.simulate(rodsim.Scene(loading=rodsim.Loading(feed=0.005, steps=2))); print(r.timings['compile_s'])"
 
 
@@ -51,6 +51,7 @@ def main(argv=None) -> int:
         st = best.solver_stats
         rows.append({"method": method, "mass": mass, "stability": stability, "solve_s": best.timings["solve_s"],
                      "iterations_per_step": st["iterations_per_step"], "unconverged_steps": st["unconverged_steps"],
+                     "retried_steps": st["retried_steps"],
                      "load_steps": st["load_steps"], "max_strain": st["max_strain"]})
     ref = rows[0]["solve_s"]
     with tempfile.TemporaryDirectory() as cache:
@@ -58,10 +59,11 @@ def main(argv=None) -> int:
         warm = _compile_seconds(cache)
 
     print(f"default scenario: N = {base.rod.segments}, {rows[0]['load_steps']} load steps, one core")
-    print(f"{'method':9s} {'mass':9s} {'stability':9s} {'solve [s]':>10s} {'ratio':>7s} {'iter/step':>10s} {'unconverged':>12s}")
+    print(f"{'method':9s} {'mass':9s} {'stability':9s} {'solve [s]':>10s} {'ratio':>7s} {'iter/step':>10s} {'unconverged':>12s} "
+          f"{'retried':>8s}")
     for row in rows:
         print(f"{row['method']:9s} {row['mass']:9s} {str(row['stability']):9s} {row['solve_s']:10.3f} {row['solve_s'] / ref:7.2f} "
-              f"{row['iterations_per_step']:10.0f} {row['unconverged_steps']:12d}")
+              f"{row['iterations_per_step']:10.0f} {row['unconverged_steps']:12d} {row['retried_steps']:8d}")
     print(f"compile: cold {cold:.2f} s, warm (cached) {warm:.2f} s, cold/warm = {cold / warm:.1f}")
     print(f"target 2 s for the cycle after compilation: FIRE takes {ref / 2.0:.2f} of it")
     if args.json:

@@ -5,7 +5,8 @@
 Scene: the frictionless rigid-clamp load curve of tests/test_validation.py (h = 0.05, mirror symmetry,
 feed 2.8 h^2 in 28 load steps: free buckling and symmetric point contact, where the elastica is exact).
 For each method and mass (FIRE, kinetic damping, adaptive viscous damping with the banded mass, FIRE with
-the classical diagonal mass), each segment count and each tolerance it records the max relative error
+the classical diagonal mass, Newton (its mass only matters for the FIRE it falls back on; steps retried
+so are counted in ``retried_steps``)), each segment count and each tolerance it records the max relative error
 in F_A against ``rodsim.theory.elastica_curve`` over the load steps, the solve time after compilation
 (``result.timings["solve_s"]``, best of ``--repeat``), the in-process compile time of the first run of
 each variant (``compile_s``: Numba cache load), the cold and cached compile time in subprocesses, the
@@ -38,7 +39,8 @@ ROOT = Path(__file__).resolve().parents[1]
 H = 0.05
 FEED_H2 = 2.8
 STEPS = 28
-VARIANTS = [("fire", "banded"), ("kinetic", "banded"), ("viscous", "banded"), ("fire", "diagonal")]
+VARIANTS = [("fire", "banded"), ("kinetic", "banded"), ("viscous", "banded"), ("fire", "diagonal"),
+            ("newton", "banded")]
 SEGMENTS = [25, 50, 100, 200, 400]
 TOLS = [1e-5, 1e-6, 1e-7]
 QUICK_SEGMENTS = [25, 50, 100, 200]
@@ -90,7 +92,8 @@ def measure(method, mass, n, tol, repeat, theory_FA):
             "iterations_per_step": st["iterations_per_step"],
             "force_evaluations_per_step": st["force_evaluations"] / st["load_steps"],
             "relaxations": st["relaxations"], "load_steps": st["load_steps"],
-            "unconverged_steps": st["unconverged_steps"], "max_residual": st["max_residual"],
+            "unconverged_steps": st["unconverged_steps"], "retried_steps": st["retried_steps"],
+            "max_residual": st["max_residual"],
             "max_penetration_h": st["max_penetration"] / H}
 
 
@@ -121,7 +124,7 @@ def plot(rows, front, tols, path):
     import matplotlib.pyplot as plt
 
     colors = {("fire", "banded"): "C0", ("kinetic", "banded"): "C1", ("viscous", "banded"): "C2",
-              ("fire", "diagonal"): "C3"}
+              ("fire", "diagonal"): "C3", ("newton", "banded"): "C4"}
     markers = ["o", "s", "^", "D", "v"]
     styles = ["-", "--", ":", "-."]
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(12.5, 5.2), gridspec_kw={"width_ratios": [1.45, 1]})

@@ -77,6 +77,11 @@ def _terminate(signum, frame):
     raise KeyboardInterrupt
 
 
+def _interrupted() -> int:
+    print("\nrodsim: interrupted; no output written", file=sys.stderr)
+    return 130
+
+
 def main(argv=None) -> int:
     args = _parser().parse_args(argv)
     if threading.current_thread() is threading.main_thread():
@@ -93,8 +98,13 @@ def main(argv=None) -> int:
         print(f"rodsim: relaxation failed: {exc}; nothing was written", file=sys.stderr)
         return 3
     except KeyboardInterrupt:
-        print("\nrodsim: interrupted; no output written", file=sys.stderr)
-        return 130
+        return _interrupted()
+    except SystemError as exc:
+        # a signal that lands while a Numba kernel returns surfaces as SystemError, the
+        # KeyboardInterrupt its context
+        if isinstance(exc.__context__, KeyboardInterrupt) or isinstance(exc.__cause__, KeyboardInterrupt):
+            return _interrupted()
+        raise
     except (FileNotFoundError, ValueError) as exc:
         print(f"rodsim: error: {exc}", file=sys.stderr)
         return 2

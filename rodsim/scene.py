@@ -25,7 +25,8 @@ MAX_H = 0.2
 METHODS = tuple(KERNEL_METHODS)
 MASSES = tuple(KERNEL_MASSES)
 SYMMETRIES = ("none", "mirror")
-DEFAULT_DT = {"fire": 1.0, "kinetic": 0.5, "viscous": 1.0}  # pseudo-time steps, in units of the banded mass
+DEFAULT_DT = {"fire": 1.0, "kinetic": 0.5, "viscous": 1.0,   # pseudo-time steps, in units of the banded mass
+              "newton": 1.0}                              # (Newton: that of its FIRE fallback)
 
 
 def _number(name, value, *, low=None, low_open=False, allow_inf=False, integer=False, high=None):
@@ -129,10 +130,11 @@ class Loading:
 
 @dataclass(frozen=True)
 class Solver:
-    """Dynamic relaxation at each load step.
+    """The equilibrium solve at each load step.
 
     method: ``fire`` (Bitzek et al. 2006), ``kinetic`` (kinetic damping) or ``viscous`` (adaptive viscous
-    damping); mass: ``banded`` (stiffness-shaped fictitious mass) or ``diagonal`` (Gershgorin scaling);
+    damping), the dynamic relaxations, or ``newton`` (rodsim.kernels.newton: the implicit static solve,
+    which also converges to unstable equilibria; a step where it fails is retried with FIRE); mass: ``banded`` (stiffness-shaped fictitious mass) or ``diagonal`` (Gershgorin scaling);
     tol: residual generalized force per unit length (EI/L^2); dt: pseudo-time step (FIRE: its maximum;
     0 = the method's default, :data:`DEFAULT_DT`);
     damping: viscous coefficient (0 = adaptive); max_iter: per relaxation; allow_unconverged: keep

@@ -26,6 +26,7 @@ from .contact import find_regions, pattern_label, transitions
 from .errors import RelaxationError
 from .kernels.history import equilibrium_state, material_reference
 from .kernels.params import MASSES, METHODS, RelaxParams, RodParams
+from .kernels.newton import LINE_SEARCH_FAILED, newton
 from .kernels.relax import CONSTRAINT_FAILED, CONVERGED, DIVERGED, MAX_ITER, relax
 from .result import Result
 from .scene import DEFAULT_DT, Scene
@@ -44,7 +45,11 @@ BLOWUP_ANGLE = 1.5      # rad: an angle beyond this in a channel means the relax
 STRAIGHT_TOL = 1e-9     # l - L below this (L): the rod is straight (inextensible: F indeterminate)
 B_FORCE_RTOL = 1e-6     # |F_B - F_Bmax| tolerance of the slip search, relative to max(F_Bmax, 4 pi^2)
 B_MAX_EVALS = 40        # relaxations allowed in one slip search
-_STATUS = {DIVERGED: "diverged", MAX_ITER: "did not converge", CONSTRAINT_FAILED: "lost the end constraints"}
+NEWTON, FIRE = METHODS["newton"], METHODS["fire"]
+FAR_SOLUTION = -1       # status of a Newton solution further from its guess than a jump (then retried)
+_STATUS = {DIVERGED: "diverged", MAX_ITER: "did not converge", CONSTRAINT_FAILED: "lost the end constraints",
+           LINE_SEARCH_FAILED: "found no descent step (Newton's line search failed)",
+           FAR_SOLUTION: "converged to an equilibrium far from its guess"}
 
 
 def kernel_params(scene: Scene) -> tuple[RodParams, RelaxParams]:
@@ -104,29 +109,51 @@ def _initial_shape(n: int, amplitude: float = 0.05) -> np.ndarray:
     return q
 
 
-def _relax_at(q0, l, dlA, hist: _History, rod: RodParams, rp: RelaxParams) -> _Equilibrium:
-    """Relax at length l from the guess q0 and derive the end forces (see module docstring)."""
+def _moved(q, q_start, l, n) -> float:
+    """Largest change of node height (L) between two angle vectors of a rod of length l."""
+    ds = l / n
+    return float(np.max(np.abs(np.cumsum(np.sin(q[:n]) - np.sin(q_start[:n])))) * ds)
+
+
+def _solve(q, l, rod: RodParams, rp: RelaxParams, xref, tprev):
+    """One equilibrium solve at length l by the method of ``rp`` (a relaxation or Newton)."""
+    return (newton if rp.method == NEWTON else relax)(q, l, rod, rp, xref, tprev)
+
+
+def _attempts(q, q_plain, rp: RelaxParams):
+    """The (guess, parameters) of a solve and of its RETRIES retries.
+
+    A failed relaxation is retried from the same guess with a smaller pseudo-time step: the
+    equilibrium does not depend on it, only the transient's stability does. A failed Newton solve
+    (from the secant prediction) is retried from the last shape itself, then with FIRE.
+    """
+    if rp.method == NEWTON:
+        return [(q, rp), (q_plain, rp), (q_plain, rp._replace(method=FIRE))][:RETRIES + 1]
+    return [(q, rp._replace(dt=rp.dt * RETRY_DT_FACTOR ** k)) for k in range(RETRIES + 1)]
+
+
+def _relax_at(q0, l, dlA, hist: _History, rod: RodParams, rp: RelaxParams, q_plain=None) -> _Equilibrium:
+    """Relax at length l from the guess q0 (``q_plain``: a second guess for Newton's retry) and derive
+    the end forces (see module docstring)."""
     n = rod.n
     xref, tprev, cref = np.empty(n + 1), np.empty(n + 1), np.empty(n + 1)
     material_reference(hist.x, hist.t, hist.theta_b, n, hist.l, l, dlA - hist.dlA, xref, tprev, cref)
     straight = l - rod.L <= STRAIGHT_TOL
-    q = np.zeros(n + 1) if straight else (q0.copy() if np.any(q0[:n]) else _initial_shape(n))
-    retries = 0
+    start = np.zeros(n + 1) if straight else (q0.copy() if np.any(q0[:n]) else _initial_shape(n))
+    q, retries = start, 0
     if straight:
         status, iters, res, mux, muy, nev = CONVERGED, 0, 0.0, 0.0, 0.0, 0
     else:
-        q_start = q.copy()
-        status, iters, res, mux, muy, nev = relax(q, l, rod, rp, xref, tprev)
-        retry_rp = rp
-        for retries in range(RETRIES + 1):
-            if status == CONVERGED or retries == RETRIES:
+        plain = start if q_plain is None or not np.any(q_plain[:n]) else q_plain
+        iters = nev = 0
+        for retries, (guess, attempt_rp) in enumerate(_attempts(start, plain, rp)):
+            q = guess.copy()
+            status, more, res, mux, muy, more_ev = _solve(q, l, rod, attempt_rp, xref, tprev)
+            iters, nev = iters + more, nev + more_ev
+            if attempt_rp.method == NEWTON and status == CONVERGED and _moved(q, guess, l, n) > JUMP_FRACTION * rod.h:
+                status = FAR_SOLUTION   # Newton is a local corrector: a far equilibrium is left to FIRE to judge
+            if status == CONVERGED:
                 break
-            # a failed relaxation is retried from the same guess with a smaller pseudo-time step: the
-            # equilibrium does not depend on it, only the transient's stability does
-            retry_rp = retry_rp._replace(dt=retry_rp.dt * RETRY_DT_FACTOR)
-            q = q_start.copy()
-            status, more, res, mux, muy, nev2 = relax(q, l, rod, retry_rp, xref, tprev)
-            iters, nev = iters + more, nev + nev2
     x, y, normal, wall, tfric, slip, fy, e_bend, e_total = equilibrium_state(q, l, rod, xref, tprev)
     j = np.arange(n + 1)
     FB = (-e_bend - np.dot(fy, y) - np.dot(tfric, x - cref * j * l / n) + mux * x[n] + muy * y[n]) / l
@@ -191,6 +218,14 @@ def _slip_search(trial: _Equilibrium, target, dlA, hist: _History, rod: RodParam
     raise RelaxationError(f"the slip search at B did not reach F_B = {target:g} in {B_MAX_EVALS} relaxations")
 
 
+def _secant(q, q_prev, l, l_now, l_prev):
+    """The shape predicted at length l from the last two accepted shapes (Newton's starting guess):
+    linear in l through (l_prev, q_prev) and (l_now, q); just q if there is no usable pair."""
+    if q_prev is None or abs(l_now - l_prev) < STRAIGHT_TOL or not np.any(q_prev[:-1]):
+        return q
+    return q + (q - q_prev) * ((l - l_now) / (l_now - l_prev))
+
+
 def _schedule(scene: Scene) -> np.ndarray:
     ld = scene.loading
     up = ld.feed * np.arange(1, ld.steps + 1) / ld.steps
@@ -205,6 +240,8 @@ def _compile(rod: RodParams, rp: RelaxParams) -> float:
     q = _initial_shape(16)
     zeros = np.zeros(17)
     relax(q, 1.001, small, rp._replace(max_iter=2), zeros, zeros)
+    if rp.method == NEWTON:
+        newton(q, 1.001, small, rp._replace(max_iter=2), zeros, zeros)
     equilibrium_state(q, 1.001, small, zeros, zeros)
     material_reference(np.linspace(0, 1, 17), zeros, 0.0, 16, 1.0, 1.001, 0.001, zeros.copy(), zeros.copy(), zeros.copy())
     return time.perf_counter() - t0
@@ -224,6 +261,7 @@ def simulate(scene: Scene, progress: bool = False) -> Result:
     hist = _History(np.linspace(0.0, L, n + 1), np.zeros(n + 1), 0.0, L, 0.0)
     q = np.zeros(n + 1)
     dlB = 0.0
+    q_prev, l_prev = None, None
     rows, shapes = [], {k: [] for k in ("x", "y", "normal_force", "wall", "slipping", "theta_B", "B_slipping")}
     work_A = wall_work = clamp_work = 0.0
     FA_prev, dlA_prev = 0.0, 0.0
@@ -242,7 +280,8 @@ def simulate(scene: Scene, progress: bool = False) -> Result:
                 eq = _straight(_relax_at(q, L, dlA, hist, rod, rp), -FBmax)
                 slipping, relaxations = True, 0
             else:
-                eq = _relax_at(q, max(l_trial, L), dlA, hist, rod, rp)
+                guess = _secant(q, q_prev, max(l_trial, L), hist.l, l_prev) if rp.method == NEWTON else q
+                eq = _relax_at(guess, max(l_trial, L), dlA, hist, rod, rp, q_plain=q)
                 relaxations = 1
                 if l_trial - L <= STRAIGHT_TOL:
                     eq = _straight(eq, 0.0)
@@ -268,8 +307,9 @@ def simulate(scene: Scene, progress: bool = False) -> Result:
                     eq.stability = lam
                     if lam >= -UNSTABLE_TOL:
                         break
+                    # leaving along the mode needs a descent method: Newton would return to the saddle
                     kick = eq.q + BRANCH_KICK * rod.h * mode
-                    new = _relax_at(kick, eq.l, dlA, hist, rod, rp)
+                    new = _relax_at(kick, eq.l, dlA, hist, rod, rp._replace(method=FIRE) if rp.method == NEWTON else rp)
                     new.retries += eq.retries
                     relaxations += 1
                     if new.status != CONVERGED:
@@ -295,12 +335,13 @@ def simulate(scene: Scene, progress: bool = False) -> Result:
             work_A += 0.5 * (eq.FA + FA_prev) * (dlA - dlA_prev)
             FA_prev, dlA_prev = eq.FA, dlA
             dlB = new_dlB
+            jump = switched or (bool(rows) and float(np.max(np.abs(eq.y - shapes["y"][-1]))) > JUMP_FRACTION * rod.h)
+            q_prev, l_prev = (None, None) if jump else (q, hist.l)
             hist = _History(eq.x, eq.tfric, float(eq.q[n]), eq.l, dlA)
             q = eq.q
             total_iters += eq.iterations
             total_evals += eq.evaluations
 
-            jump = switched or (bool(rows) and float(np.max(np.abs(eq.y - shapes["y"][-1]))) > JUMP_FRACTION * rod.h)
             if not scene.solver.stability or eq.l - L <= STRAIGHT_TOL:
                 stability = math.nan
             elif eq.stability is not None and not switched:

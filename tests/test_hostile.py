@@ -172,7 +172,7 @@ BAD = [
     ("[loading]\ncycles = 0.5", ["loading.cycles"]),
     ("[loading]\nfeed = 1e308", ["loading.feed"]),
     ("[loading]\nfeed = 5e-324\n[channel]\nh = 1e-200", ["loading.feed"]),
-    ("[solver]\nmethod = \"newton\"", ["solver.method"]),
+    ("[solver]\nmethod = \"newmark\"", ["solver.method"]),
     ("[solver]\nmethod = 3", ["solver.method"]),
     ("[solver]\ntol = 0", ["solver.tol"]),
     ("[solver]\nmax_iter = 1e-308", ["solver.max_iter"]),

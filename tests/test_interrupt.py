@@ -51,3 +51,19 @@ def test_interrupted_run_writes_nothing_and_says_so(tmp_path, signum):
     before = err[: -len(MESSAGE) - 1]
     tail = before[before.rfind("load steps"):]
     assert "\r" in tail and tail[tail.index("\r"):].strip() == "", repr(tail)
+
+
+def test_a_signal_inside_a_kernel_call_is_an_interrupt(monkeypatch, capsys):
+    """A SIGINT that lands while a Numba kernel returns surfaces as SystemError caused by the
+    KeyboardInterrupt: it is reported as an interrupt like any other."""
+    import rodsim.cli as cli
+
+    def run(args):
+        try:
+            raise KeyboardInterrupt
+        except KeyboardInterrupt as exc:
+            raise SystemError("CPUDispatcher(<function f>) returned a result with an exception set") from exc
+
+    monkeypatch.setattr(cli, "_run", run)
+    assert cli.main(["run", "scenarios/default.toml", "--out", "unused"]) == 130
+    assert capsys.readouterr().err.endswith(MESSAGE + "\n")

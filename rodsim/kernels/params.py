@@ -17,8 +17,9 @@ RodParams = namedtuple(
     ],
 )
 
-# Relaxation methods and mass (preconditioner) choices, as integers for the kernels.
-METHODS = {"fire": 0, "kinetic": 1, "viscous": 2}
+# Solution methods (three dynamic relaxations and Newton) and mass (preconditioner) choices, as
+# integers for the kernels.
+METHODS = {"fire": 0, "kinetic": 1, "viscous": 2, "newton": 3}
 MASSES = {"banded": 0, "diagonal": 1}
 
 RelaxParams = namedtuple(

@@ -1,0 +1,320 @@
+"""Newton's method at a fixed rod length l: the implicit static solve of the same discrete model.
+
+It solves the equilibrium conditions the relaxations drive to zero, ``Q(q) - J^T mu = 0`` on the
+constraint manifold (x_B = L, and y_B = 0 for a rigid clamp), with the exact tangent stiffness
+``K = -dQ/dq`` (:func:`stiffness`: bending, the walls' penalty, the stick springs and the consistent
+tangent of the return-mapped Coulomb friction, the clamp springs) and the KKT system
+
+    [ K - ds diag(mu_x cos q + mu_y sin q)   J^T ] [dq ]   [ Q - J^T mu ]
+    [ J                                      0   ] [dmu] = [ 0          ]
+
+solved densely. After each step q is pulled back onto the constraints, and a backtracking line
+search on |Q - J^T mu| (least-squares reaction) guards the non-smooth contact and stick/slip switches.
+
+Unlike dynamic relaxation it converges to the nearest equilibrium whatever its stability (a saddle
+as readily as a minimum): that lets it follow the symmetric line-contact branch, neutral at second
+order (model.md), that relaxation leaves; the solver reports the stability indicator beside it. It
+fails (status LINE_SEARCH_FAILED) where the active set of the walls or the stick/slip state does not
+settle, e.g. at a snap-through; rodsim.solver then falls back on FIRE for that step.
+
+Cost per iteration: one stiffness assembly, O(n^2), and a dense solve, O(n^3).
+"""
+import numpy as np
+from numba import njit
+
+from .forces import generalized_forces, nodal_to_generalized, work_arrays
+from .geometry import constraint_rows, end_point
+from .relax import (CONSTRAINT_FAILED, CONVERGED, DIVERGED, MAX_ITER, _least_squares_residual, _mirror,
+                    _restore, _scale_to_length, _schur)
+
+LINE_SEARCH_FAILED = 4
+NEWTON_MAX_ITER = 30     # Newton iterations per solve (the scene's max_iter caps it further)
+STEP_CAP = 10.0          # largest angle change of one Newton step, in units of RelaxParams.max_step
+_ACTIVE_SET_ITERS = 20   # passes of the active-set loop of one Newton step
+_TOUCH = 1e-3            # a node closer to a wall than this fraction of h starts the loop in contact
+_DAMP_START = 1e-6       # first Levenberg-Marquardt damping tried when a full Newton step fails ...
+_DAMP_MAX = 1.0          # ... raised tenfold up to this before LINE_SEARCH_FAILED
+_ARMIJO = 1e-4
+
+
+@njit(cache=True)
+def stiffness(q, l, p, active, sn, cs, fx, fy, wall, tfric, slip, K):
+    """Fill K (n+1 x n+1) with the tangent stiffness -dQ/dq at q, for the wall contacts ``active``.
+
+    The work arrays must hold the state of a :func:`~rodsim.kernels.forces.generalized_forces` call
+    at the same q (``active`` = its penetrating nodes gives the exact tangent). Node j moves with the
+    angles q_i, i < j: d(x_j, y_j)/dq_i = ds (-sin q_i, cos q_i). Nodal force derivatives: an active
+    node has dfy/dy = -k_wall; a sticking one dfx/dx = -k_stick; a slipping one
+    dfx/dy = sign(T) mu k_wall sign(y) (T = +-mu N); the clamp node adds dfy/dy = -alpha.
+    Friction makes K non-symmetric.
+    """
+    n = p.n
+    ds = l / n
+    kb = 1.0 / ds
+    sxx = np.zeros(n + 2)
+    sxy = np.zeros(n + 2)
+    syy = np.zeros(n + 2)
+    for j in range(n, 0, -1):
+        dxx = 0.0
+        dxy = 0.0
+        dyy = 0.0
+        if active[j]:
+            dyy -= p.k_wall
+            if p.mu > 0.0 and wall[j] != 0:
+                if slip[j]:
+                    dxy = (1.0 if tfric[j] > 0.0 else -1.0) * p.mu * p.k_wall * wall[j]
+                else:
+                    dxx = -p.k_stick
+        if j == n and not p.rigid_y:
+            dyy -= p.alpha
+        sxx[j] = sxx[j + 1] + dxx
+        sxy[j] = sxy[j + 1] + dxy
+        syy[j] = syy[j + 1] + dyy
+    K[:, :] = 0.0
+    cfx = 0.0
+    cfy = 0.0
+    for i in range(n - 1, -1, -1):
+        cfx += fx[i + 1]
+        cfy += fy[i + 1]
+        K[i, i] += ds * (sn[i] * cfy + cs[i] * cfx)
+        for k in range(n):
+            mm = max(i, k) + 1
+            K[i, k] -= ds * ds * (cs[i] * cs[k] * syy[mm] - sn[i] * (cs[k] * sxy[mm] - sn[k] * sxx[mm]))
+    # bending: E_b = kb q_0^2 + sum kb/2 (q_{i+1} - q_i)^2 + kb (theta_B - q_{n-1})^2
+    K[0, 0] += 2.0 * kb
+    for i in range(n - 1):
+        K[i, i] += kb
+        K[i + 1, i + 1] += kb
+        K[i, i + 1] -= kb
+        K[i + 1, i] -= kb
+    K[n - 1, n - 1] += 2.0 * kb
+    if not p.rigid_rot:
+        K[n, n] += 2.0 * kb + p.beta
+        K[n - 1, n] -= 2.0 * kb
+        K[n, n - 1] -= 2.0 * kb
+
+
+@njit(cache=True)
+def _kkt_step(n, ds, p, mirror, k, jac, K, Q, mu0, mu1, sn, cs, damping, dq):
+    """Solve the KKT system for the Newton step dq (size n+1); returns False if it is singular.
+
+    ``damping`` > 0 adds Levenberg-Marquardt damping, ``damping * (|A_ii| + 1/ds)``, to the diagonal."""
+    nfree = n if p.rigid_rot else n + 1
+    for i in range(n):
+        K[i, i] -= ds * (mu0 * cs[i] + mu1 * sn[i])
+    if damping > 0.0:
+        for i in range(nfree):
+            K[i, i] += damping * (abs(K[i, i]) + 1.0 / ds)
+    r = np.empty(n + 1)
+    for i in range(n + 1):
+        r[i] = Q[i] - jac[0, i] * mu0 - jac[1, i] * mu1
+    if mirror:
+        # dq_i = z_i, dq_{n-1-i} = -z_i (theta_B = 0); y_B = 0 holds by symmetry, only x_B is kept
+        nz = n // 2
+        kc = 1
+        size = nz + kc
+        A = np.zeros((size, size))
+        b = np.zeros(size)
+        for a in range(nz):
+            ia = n - 1 - a
+            b[a] = r[a] - r[ia]
+            for c in range(nz):
+                ic = n - 1 - c
+                A[a, c] = K[a, c] - K[a, ic] - K[ia, c] + K[ia, ic]
+            A[a, nz] = jac[0, a] - jac[0, ia]
+            A[nz, a] = A[a, nz]
+    else:
+        kc = k
+        size = nfree + kc
+        A = np.zeros((size, size))
+        b = np.zeros(size)
+        for a in range(nfree):
+            b[a] = r[a]
+            for c in range(nfree):
+                A[a, c] = K[a, c]
+            for c in range(kc):
+                A[a, nfree + c] = jac[c, a]
+                A[nfree + c, a] = jac[c, a]
+    try:
+        sol = np.linalg.solve(A, b)
+    except Exception:  # noqa: BLE001 - numba raises a generic LinAlgError for a singular matrix
+        return False
+    dq[:] = 0.0
+    if mirror:
+        for a in range(n // 2):
+            dq[a] = sol[a]
+            dq[n - 1 - a] = -sol[a]
+    else:
+        for a in range(nfree):
+            dq[a] = sol[a]
+    for i in range(n + 1):
+        if not np.isfinite(dq[i]):
+            return False
+    return True
+
+
+@njit(cache=True)
+def _contact_step(q, l, p, mirror, k, jac, K, Q, mu0, mu1, work, damping, dq):
+    """The Newton step for the piecewise-linear model of the walls (an active-set loop).
+
+    The penalty is linearized with the set of nodes the step itself puts in contact: a node that
+    does not touch now but whose predicted height passes the wall gets the force
+    ``k_wall (|y| - h + dy)`` already in this step, one that touches now but is predicted to leave
+    gets none. Without it, a step from a shape touching at one node pushes its neighbours deep into
+    the wall and the line search crawls. Returns False if a KKT system is singular.
+    """
+    x, y, sn, cs, fx, fy, normal, wall, tfric, slip = work
+    n = p.n
+    ds = l / n
+    active = np.empty(n + 1, dtype=np.bool_)
+    for j in range(n + 1):   # start from the nodes touching (to within a hair) the wall now
+        active[j] = j > 0 and abs(y[j]) - p.h > -_TOUCH * p.h
+    q_mod = np.empty(n + 1)
+    dfx = np.zeros(n + 1)
+    dfy = np.zeros(n + 1)
+    for _ in range(_ACTIVE_SET_ITERS):
+        stiffness(q, l, p, active, sn, cs, fx, fy, wall, tfric, slip, K)
+        for j in range(n + 1):
+            q_mod[j] = Q[j]
+            dfx[j] = 0.0
+            dfy[j] = 0.0
+        for j in range(1, n + 1):
+            pen = abs(y[j]) - p.h
+            side = 1.0 if y[j] > 0.0 else -1.0
+            if active[j] and not normal[j] > 0.0:
+                dfy[j] = -side * p.k_wall * pen
+            elif normal[j] > 0.0 and not active[j]:
+                dfy[j] = side * p.k_wall * pen
+                dfx[j] = -tfric[j]
+        nodal_to_generalized(n, ds, sn, cs, dfx, dfy, q_mod)
+        if not _kkt_step(n, ds, p, mirror, k, jac, K, q_mod, mu0, mu1, sn, cs, damping, dq):
+            return False
+        changed = False
+        dy = 0.0
+        for j in range(1, n + 1):
+            dy += ds * cs[j - 1] * dq[j - 1]
+            side = 1.0 if y[j] > 0.0 else -1.0
+            hit = abs(y[j]) - p.h + side * dy > 0.0
+            if hit != active[j]:
+                active[j] = hit
+                changed = True
+        if not changed:
+            break
+    return True
+
+
+@njit(cache=True)
+def _on_manifold(q, n, ds, p, mirror, jac, mj, s_inv, sn, cs):
+    """Pull q back onto the end constraints along J^T (minimum norm); True on success."""
+    for i in range(n):
+        sn[i] = np.sin(q[i])
+        cs[i] = np.cos(q[i])
+    k = constraint_rows(n, ds, sn, cs, p.rigid_y, jac)
+    kr = 1 if mirror else k
+    for c in range(2):
+        for i in range(n + 1):
+            mj[c, i] = jac[c, i] if c < kr else 0.0
+    if mirror:
+        row = mj[0].copy()
+        _mirror(row, n)
+        mj[0, :] = row
+    if not _schur(kr, jac, mj, n + 1, s_inv):
+        return False
+    return _restore(q, n, ds, p.L, kr, mj, s_inv)
+
+
+@njit(cache=True)
+def _residual(q, l, p, xref, tprev, work, Q, jac):
+    """Generalized forces at q and the equilibrium residual after the best reaction.
+
+    Returns ``(2-norm of Q - J^T mu, max-norm / ds, mu_x, mu_y, k)``."""
+    x, y, sn, cs, fx, fy, normal, wall, tfric, slip = work
+    n = p.n
+    ds = l / n
+    generalized_forces(q, l, p, xref, tprev, x, y, sn, cs, fx, fy, normal, wall, tfric, slip, Q)
+    k = constraint_rows(n, ds, sn, cs, p.rigid_y, jac)
+    res, mu0, mu1 = _least_squares_residual(k, jac, Q, n + 1, n, ds)
+    norm = 0.0
+    for i in range(n + 1):
+        t = Q[i] - jac[0, i] * mu0 - jac[1, i] * mu1
+        norm += t * t
+    return np.sqrt(norm), res, mu0, mu1, k
+
+
+@njit(cache=True)
+def newton(q, l, p, r, xref, tprev):
+    """Solve for equilibrium at fixed length l from the guess q (size n+1, modified in place).
+
+    Same arguments and returns as :func:`rodsim.kernels.relax.relax`:
+    ``(status, iterations, residual, mu_x, mu_y, force_evaluations)``; the residual is the same
+    max-norm (EI/L^2) and the solve stops when it is below ``r.tol``. A stiffness assembly counts as
+    one force evaluation here (it costs about as much as n of them).
+    """
+    n = p.n
+    ds = l / n
+    work = work_arrays(n)
+    sn = work[2]
+    cs = work[3]
+    Q = np.empty(n + 1)
+    K = np.empty((n + 1, n + 1))
+    jac = np.zeros((2, n + 1))
+    mj = np.zeros((2, n + 1))
+    s_inv = np.zeros((2, 2))
+    dq = np.empty(n + 1)
+    q0 = np.empty(n + 1)
+    cap = STEP_CAP * r.max_step
+    n_eval = 0
+    residual = np.inf
+    mu0 = 0.0
+    mu1 = 0.0
+    damp = 0.0
+
+    if r.mirror:
+        _mirror(q, n)
+    _scale_to_length(q, n, ds, p.L)
+    if not _on_manifold(q, n, ds, p, r.mirror, jac, mj, s_inv, sn, cs):
+        return CONSTRAINT_FAILED, 0, residual, mu0, mu1, n_eval
+    norm, residual, mu0, mu1, k = _residual(q, l, p, xref, tprev, work, Q, jac)
+    n_eval += 1
+    max_iter = min(r.max_iter, NEWTON_MAX_ITER)
+    for it in range(max_iter + 1):
+        for i in range(n + 1):
+            if not np.isfinite(Q[i]) or abs(q[i]) > r.blowup:
+                return DIVERGED, it, residual, mu0, mu1, n_eval
+        if residual < r.tol:
+            return CONVERGED, it, residual, mu0, mu1, n_eval
+        if it == max_iter:
+            break
+        # a full step is tried with Levenberg-Marquardt damping raised tenfold until the residual
+        # drops (near-neutral modes, such as those of line contact, otherwise get huge steps whose
+        # second-order error the stiff walls amplify); then damping relaxes again
+        for i in range(n + 1):
+            q0[i] = q[i]
+        accepted = False
+        damping = damp
+        while not accepted and damping <= _DAMP_MAX:
+            if not _contact_step(q0, l, p, r.mirror, k, jac, K, Q, mu0, mu1, work, damping, dq):
+                break
+            n_eval += 1
+            big = 0.0
+            for i in range(n + 1):
+                big = max(big, abs(dq[i]))
+            t = min(1.0, cap / big) if big > 0.0 else 1.0
+            for i in range(n + 1):
+                q[i] = q0[i] + t * dq[i]
+            if _on_manifold(q, n, ds, p, r.mirror, jac, mj, s_inv, sn, cs):
+                new_norm, new_res, new_mu0, new_mu1, k_new = _residual(q, l, p, xref, tprev, work, Q, jac)
+                n_eval += 1
+                if new_norm <= (1.0 - _ARMIJO * t) * norm:
+                    norm, residual, mu0, mu1, k = new_norm, new_res, new_mu0, new_mu1, k_new
+                    accepted = True
+                    break
+            # back to q0 (restores Q, jac and the work arrays there) and damp more
+            for i in range(n + 1):
+                q[i] = q0[i]
+            _residual(q, l, p, xref, tprev, work, Q, jac)
+            damping = _DAMP_START if damping == 0.0 else damping * 10.0
+        if not accepted:
+            return LINE_SEARCH_FAILED, it, residual, mu0, mu1, n_eval
+        damp = 0.0 if damping <= _DAMP_START else damping * 0.1
+    return MAX_ITER, max_iter, residual, mu0, mu1, n_eval
