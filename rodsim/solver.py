@@ -26,7 +26,7 @@ from .contact import find_regions, pattern_label, transitions
 from .errors import RelaxationError
 from .kernels.history import equilibrium_state, material_reference
 from .kernels.params import MASSES, METHODS, RelaxParams, RodParams
-from .kernels.newton import LINE_SEARCH_FAILED, newton
+from .kernels.newton import NO_DESCENT, newton
 from .kernels.relax import CONSTRAINT_FAILED, CONVERGED, DIVERGED, MAX_ITER, relax
 from .result import Result
 from .scene import DEFAULT_DT, Scene
@@ -48,7 +48,7 @@ B_MAX_EVALS = 40        # relaxations allowed in one slip search
 NEWTON, FIRE = METHODS["newton"], METHODS["fire"]
 FAR_SOLUTION = -1       # status of a Newton solution further from its guess than a jump (then retried)
 _STATUS = {DIVERGED: "diverged", MAX_ITER: "did not converge", CONSTRAINT_FAILED: "lost the end constraints",
-           LINE_SEARCH_FAILED: "found no descent step (Newton's line search failed)",
+           NO_DESCENT: "found no step that lowers the residual (Newton)",
            FAR_SOLUTION: "converged to an equilibrium far from its guess"}
 
 

@@ -93,10 +93,10 @@ def test_a_failed_newton_solve_is_retried_and_recorded(monkeypatch):
     """A Newton solve that fails is retried from the last shape, then with FIRE: with every Newton
     solve failing, the curve is FIRE's and every step (but the straight first one) counts as retried."""
     import rodsim.solver as solver
-    from rodsim.kernels.newton import LINE_SEARCH_FAILED
+    from rodsim.kernels.newton import NO_DESCENT
 
     def failing(q, l, rod, rp, xref, tprev):
-        return LINE_SEARCH_FAILED, 1, 1.0, 0.0, 0.0, 1
+        return NO_DESCENT, 1, 1.0, 0.0, 0.0, 1
 
     fire = rodsim.simulate(_validation_scene("fire")).history
     monkeypatch.setattr(solver, "newton", failing)

@@ -8,14 +8,16 @@ tangent of the return-mapped Coulomb friction, the clamp springs) and the KKT sy
     [ K - ds diag(mu_x cos q + mu_y sin q)   J^T ] [dq ]   [ Q - J^T mu ]
     [ J                                      0   ] [dmu] = [ 0          ]
 
-solved densely. After each step q is pulled back onto the constraints, and a backtracking line
-search on |Q - J^T mu| (least-squares reaction) guards the non-smooth contact and stick/slip switches.
+solved densely. The wall penalty inside each step is linearized with the contacts the step itself
+makes or breaks (:func:`_contact_step`); after the step q is pulled back onto the constraints, and
+the step is accepted if |Q - J^T mu| (least-squares reaction) drops; otherwise it is recomputed with
+Levenberg-Marquardt damping raised tenfold until it does.
 
 Unlike dynamic relaxation it converges to the nearest equilibrium whatever its stability (a saddle
-as readily as a minimum): that lets it follow the symmetric line-contact branch, neutral at second
-order (model.md), that relaxation leaves; the solver reports the stability indicator beside it. It
-fails (status LINE_SEARCH_FAILED) where the active set of the walls or the stick/slip state does not
-settle, e.g. at a snap-through; rodsim.solver then falls back on FIRE for that step.
+as readily as a minimum): run with the stability indicator to know which it found. It fails (status
+NO_DESCENT) where no damped step reduces the residual: contact switching it cannot resolve, stick/slip
+switching, near-neutral states (line contact); rodsim.solver then retries from the last shape and
+then with FIRE.
 
 Cost per iteration: one stiffness assembly, O(n^2), and a dense solve, O(n^3).
 """
@@ -23,18 +25,18 @@ import numpy as np
 from numba import njit
 
 from .forces import generalized_forces, nodal_to_generalized, work_arrays
-from .geometry import constraint_rows, end_point
+from .geometry import constraint_rows
 from .relax import (CONSTRAINT_FAILED, CONVERGED, DIVERGED, MAX_ITER, _least_squares_residual, _mirror,
                     _restore, _scale_to_length, _schur)
 
-LINE_SEARCH_FAILED = 4
+NO_DESCENT = 4
 NEWTON_MAX_ITER = 30     # Newton iterations per solve (the scene's max_iter caps it further)
 STEP_CAP = 10.0          # largest angle change of one Newton step, in units of RelaxParams.max_step
 _ACTIVE_SET_ITERS = 20   # passes of the active-set loop of one Newton step
 _TOUCH = 1e-3            # a node closer to a wall than this fraction of h starts the loop in contact
 _DAMP_START = 1e-6       # first Levenberg-Marquardt damping tried when a full Newton step fails ...
-_DAMP_MAX = 1.0          # ... raised tenfold up to this before LINE_SEARCH_FAILED
-_ARMIJO = 1e-4
+_DAMP_MAX = 1.0          # ... raised tenfold up to this before NO_DESCENT
+_ARMIJO = 1e-4           # sufficient decrease of the residual for a step to be accepted
 
 
 @njit(cache=True)
@@ -315,6 +317,6 @@ def newton(q, l, p, r, xref, tprev):
             _residual(q, l, p, xref, tprev, work, Q, jac)
             damping = _DAMP_START if damping == 0.0 else damping * 10.0
         if not accepted:
-            return LINE_SEARCH_FAILED, it, residual, mu0, mu1, n_eval
+            return NO_DESCENT, it, residual, mu0, mu1, n_eval
         damp = 0.0 if damping <= _DAMP_START else damping * 0.1
     return MAX_ITER, max_iter, residual, mu0, mu1, n_eval
