@@ -1,0 +1,258 @@
+"""Failure detection (issue 5, the stability map): each way an equilibrium solve can fail is reported,
+as a RelaxationError naming the method and the load step or as a flagged step (``retries`` > 0,
+``converged`` false, ``jump``), and never returned as a silently wrong curve.
+
+"Silently wrong": a run that completes without any flag while some load step differs from a reference
+run (FIRE at a quarter of its step and a tight tolerance; on frictionless snap-through paths also at
+finer load steps, the quasi-static continuation) by more than 0.1% in F_A (the tolerance of
+tests/test_core.py). The full map, with every method and many parameter values, is
+benchmarks/stability_map.py (media/stability.png); these are its failure kinds on small scenes.
+
+Every test runs every method of rodsim.kernels.params.METHODS, so a method added later is covered.
+Known defects are ``xfail(strict=True)`` (KNOWN_SILENT below, with reproducers): a fix makes them pass,
+which fails the suite until the marker is removed.
+"""
+import math
+
+import numpy as np
+import pytest
+
+import rodsim
+from rodsim.kernels.params import METHODS
+from rodsim.metrics import compute as metrics
+from rodsim.scene import DEFAULT_DT
+
+H = 0.05
+RTOL, ATOL = 1e-3, 1e-6
+RELAXATIONS = ("fire", "kinetic", "viscous")   # dynamic relaxations: dt is their pseudo-time step
+
+
+def frictionless(**changes):
+    """N = 51, rigid clamp, frictionless, 2.8 h^2 in 7 load steps (first contact at the last one)."""
+    n = 51
+    scene = rodsim.Scene(channel=rodsim.Channel(H), rod=rodsim.Rod(n),
+                         loading=rodsim.Loading(feed=2.8 * H * H, steps=7, unload=False),
+                         contact=rodsim.Contact(line_length=max(0.015, 1.5 / n)))
+    return scene.with_(**changes)
+
+
+def friction(**changes):
+    """mu1 = 0.2, N = 101, 2.9 h^2 in 56 load steps and back (the README's energy-balance case)."""
+    n = 101
+    scene = rodsim.Scene(channel=rodsim.Channel(H), rod=rodsim.Rod(n), walls=rodsim.Walls(mu=0.2),
+                         loading=rodsim.Loading(feed=2.9 * H * H, steps=56, unload=True),
+                         contact=rodsim.Contact(line_length=max(0.015, 1.5 / n)))
+    return scene.with_(**changes)
+
+
+def off_centre(**changes):
+    """The rod of scenarios/secondary_buckling.toml (N = 100, frictionless, rigid clamp), fed to 3.6 h^2
+    in 18 steps and back, stability indicator on: the snap to one off-centre contact at 3 h^2 and back."""
+    scene = rodsim.Scene(channel=rodsim.Channel(H), rod=rodsim.Rod(100),
+                         loading=rodsim.Loading(feed=3.6 * H * H, steps=18, unload=True),
+                         solver=rodsim.Solver(stability=True))
+    return scene.with_(**changes)
+
+
+def reference(scene, tol=1e-9, refine=1):
+    """FIRE at a quarter of its default step (``refine`` x finer load steps, compared at the scene's):
+    (F_A at the scene's load steps, the steps with a jump, the run)."""
+    fine = scene.with_(**{"solver.method": "fire", "solver.dt": 0.25 * DEFAULT_DT["fire"], "solver.tol": tol,
+                          "solver.damping": 0.0, "loading.steps": refine * scene.loading.steps})
+    r = rodsim.simulate(fine)
+    rows = np.arange(refine - 1, len(r.history["FA"]), refine)
+    jumps = {(j["step"] - 1) // refine + 1 for j in r.solver_stats["jumps"]}
+    return r.history["FA"][rows], jumps, r
+
+
+def solve(scene):
+    """The result, or the RelaxationError after checking that it names the step and the method."""
+    method = scene.solver.method
+    try:
+        return rodsim.simulate(scene)
+    except rodsim.RelaxationError as exc:
+        assert exc.method == method, str(exc)
+        assert exc.step is not None and exc.step >= 1, str(exc)
+        assert f"load step {exc.step} " in str(exc) and f"method '{method}'" in str(exc), str(exc)
+        return exc
+
+
+def unflagged_deviations(result, ref_FA, ref_jumps=()):
+    """Stretches of consecutive load steps whose F_A differs from the reference, and whose first step
+    carries no flag (retried, unconverged, or a jump the reference does not have)."""
+    h = result.history
+    flag = (h["retries"] > 0) | ~h["converged"] | (h["jump"] & ~np.isin(h["step"], list(ref_jumps)))
+    off = np.abs(h["FA"] - ref_FA) > RTOL * np.abs(ref_FA) + ATOL
+    silent = []
+    for k in np.flatnonzero(off):
+        if (k == 0 or not off[k - 1]) and not flag[k]:
+            silent.append(f"step {h['step'][k]} (Delta_lA = {h['dlA'][k] / H ** 2:.3f} h^2): F_A {h['FA'][k]:.4f}, "
+                          f"reference {ref_FA[k]:.4f}")
+    return silent
+
+
+def assert_not_silent(out, ref_FA, ref_jumps=(), *_):
+    if isinstance(out, rodsim.RelaxationError):
+        return
+    silent = unflagged_deviations(out, ref_FA, ref_jumps)
+    assert not silent, f"silently wrong ({out.scene.solver.method}): " + "; ".join(silent)
+
+
+# Known silently wrong cells (benchmarks/stability_map.py; reported in issue 5). A stable equilibrium
+# next to the one the quasi-static path continues on (the contact held at the neighbouring node, or a
+# flattened contact), reached without any flag: no node moves by the jump threshold of h/4.
+KNOWN_SILENT = {
+    ("friction", "kinetic"): "kinetic damping at walls.stick_stiffness = 1e10 ends load steps 52-53 with the "
+                             "contact one node over (nodes 49-50, not 50-51): F_A 0.15% low, wall work +1.4%, no flag",
+    ("return", "kinetic"): "unloading from one off-centre contact, kinetic damping keeps the contact one node "
+                           "further in at 3.2 h^2 (F_A 120.83, continuation 116.76) and 3.0 h^2 (134.85 vs 125.62): no flag",
+    ("return", "viscous"): "as kinetic damping: the contact one node further in at 3.2 and 3.0 h^2 on unloading, no flag",
+    ("line", "fire"): "FIRE at N = 51 lands on a stable symmetric line contact at 3.2 h^2 (F_A 173.48, "
+                      "continuation: point contact 153.11) without a flag, and leaves it at the next step (flagged)",
+    ("line", "viscous"): "as FIRE: symmetric line contact at 3.2 h^2 (F_A 173.48 against 153.11), no flag",
+}
+
+
+def methods_for(case):
+    return [pytest.param(m, marks=pytest.mark.xfail(strict=True, reason=KNOWN_SILENT[(case, m)]))
+            if (case, m) in KNOWN_SILENT else m for m in METHODS]
+
+
+@pytest.fixture(scope="module")
+def frictionless_ref():
+    return reference(frictionless())
+
+
+# --- pseudo-time step far beyond the stable limit -------------------------------------------------
+@pytest.mark.parametrize("method", METHODS)
+def test_pseudo_time_step_far_beyond_the_stable_limit_is_reported(method, frictionless_ref):
+    """64 x the default step: a relaxation retries the step with 4x and 16x smaller steps (flagged
+    ``retries``) or stops with a RelaxationError; it never returns another curve."""
+    out = solve(frictionless(**{"solver.method": method, "solver.dt": 64 * DEFAULT_DT.get(method, 1.0)}))
+    if method in RELAXATIONS:
+        assert isinstance(out, rodsim.RelaxationError) or out.solver_stats["retried_steps"] > 0
+    assert_not_silent(out, *frictionless_ref)
+
+
+# --- penalty stiffness too high for the step --------------------------------------------------------
+@pytest.mark.parametrize("method", METHODS)
+def test_penalty_too_stiff_for_the_step_is_reported(method):
+    """walls.stiffness = 1e11: round-off in the penalty force (1e11 x 1e-16 per node) keeps the residual
+    above the tolerance once the rod touches the wall: a RelaxationError at that step, or, should a
+    method converge, the curve of the stiffest penalty that can converge (F_A changes by < 1e-5 from
+    1e9 on)."""
+    out = solve(frictionless(**{"solver.method": method, "walls.stiffness": 1e11}))
+    if isinstance(out, rodsim.RelaxationError):
+        contact_steps = [k + 1 for k in range(7) if (k + 1) / 7 * 2.8 >= 2.45]   # first contact at 2.46 h^2
+        assert out.step in contact_steps, str(out)
+        return
+    assert_not_silent(out, *reference(frictionless(**{"walls.stiffness": 1e9}), tol=1e-8))
+
+
+# --- the result must not depend on the damping ------------------------------------------------------
+@pytest.mark.parametrize("damping", [1e-3, 1.0, 100.0])
+@pytest.mark.parametrize("method", METHODS)
+def test_fixed_damping_changes_nothing_or_is_reported(method, damping, frictionless_ref):
+    """solver.damping fixes the viscous coefficient (too small: too slow, too large: overdamped, both
+    beyond max_iter); F_A must not depend on it where the run converges, and a method without a
+    damping parameter must be unaffected."""
+    out = solve(frictionless(**{"solver.method": method, "solver.damping": damping}))
+    if method != "viscous" and method in RELAXATIONS:
+        assert not isinstance(out, rodsim.RelaxationError), str(out)
+        plain = rodsim.simulate(frictionless(**{"solver.method": method}))
+        np.testing.assert_array_equal(out.history["FA"], plain.history["FA"])
+    assert_not_silent(out, *frictionless_ref)
+
+
+# --- too sharp a friction regularization ------------------------------------------------------------
+@pytest.fixture(scope="module")
+def friction_refs():
+    return {k: reference(friction(**{"walls.stick_stiffness": k}), tol=1e-8) for k in (1e9, 1e10)}
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_stick_slip_chatter_is_reported(method, friction_refs):
+    """mu1 = 0.2 with walls.stick_stiffness = 1e9: chatter between stick and slip at the turn-around
+    (kinetic damping: no convergence at step 57) is a RelaxationError naming the step; a run that
+    completes has the reference curve, a positive loop area and the reference's wall friction work."""
+    out = solve(friction(**{"solver.method": method, "walls.stick_stiffness": 1e9}))
+    assert_not_silent(out, *friction_refs[1e9])
+    if not isinstance(out, rodsim.RelaxationError) and not np.any(out.history["retries"] > 0):
+        ref, got = metrics(friction_refs[1e9][2]), metrics(out)
+        assert got["loop_area"] > 0.0
+        assert got["wall_work"] == pytest.approx(ref["wall_work"], rel=1e-2)
+
+
+@pytest.mark.parametrize("method", methods_for("friction"))
+def test_sharp_friction_regularization_is_not_silent(method, friction_refs):
+    """walls.stick_stiffness = 1e10 (sharper than the penalty by 1000)."""
+    out = solve(friction(**{"solver.method": method, "walls.stick_stiffness": 1e10}))
+    assert_not_silent(out, *friction_refs[1e10])
+    if not isinstance(out, rodsim.RelaxationError) and not np.any(out.history["retries"] > 0):
+        ref, got = metrics(friction_refs[1e10][2]), metrics(out)
+        assert got["loop_area"] > 0.0
+        assert got["wall_work"] == pytest.approx(ref["wall_work"], rel=1e-2)
+
+
+# --- snap-through --------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def off_centre_ref():
+    return reference(off_centre(), refine=2)
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_snap_through_is_flagged_as_a_jump(method):
+    """Loading past 3 h^2 the rod snaps from the symmetric point contact to one off-centre contact
+    (F_A 155 -> 121): the load step where it leaves the symmetric branch is a ``jump`` in the history
+    and in solver_stats['jumps'], with F_A falling across it."""
+    out = solve(off_centre(**{"solver.method": method}))
+    if isinstance(out, rodsim.RelaxationError):
+        return
+    h = out.history
+    loading = np.arange(len(h["dlA"])) < out.scene.loading.steps
+    off = np.flatnonzero(loading & (h["asymmetry"] > 0.1))
+    assert off.size, "the rod never left the symmetric branch"
+    k = off[0]
+    assert 2.9 <= h["dlA"][k] / H ** 2 <= 3.5
+    assert h["jump"][k], (f"{method}: left the symmetric branch at step {h['step'][k]} (asymmetry "
+                          f"{h['asymmetry'][k]:.2f} h, F_A {h['FA'][k - 1]:.1f} -> {h['FA'][k]:.1f}) without a jump flag")
+    jump = next(j for j in out.solver_stats["jumps"] if j["step"] == h["step"][k])
+    assert jump["FA_after"] < jump["FA_before"]
+
+
+@pytest.mark.parametrize("method", methods_for("return"))
+def test_return_from_the_off_centre_branch_is_not_silent(method, off_centre_ref):
+    """Unloading from the off-centre contact back to the symmetric branch: every load step is the
+    quasi-static continuation (reference at 2x finer load steps) or flagged."""
+    out = solve(off_centre(**{"solver.method": method}))
+    assert_not_silent(out, *off_centre_ref)
+
+
+def coarse_end_of_point_contact(**changes):
+    return frictionless(**{"loading.feed": 3.4 * H * H, "loading.steps": 17, "solver.stability": True, **changes})
+
+
+@pytest.fixture(scope="module")
+def coarse_ref():
+    return reference(coarse_end_of_point_contact(), refine=2)
+
+
+@pytest.mark.parametrize("method", methods_for("line"))
+def test_end_of_point_contact_on_a_coarse_mesh_is_not_silent(method, coarse_ref):
+    """N = 51, fed to 3.4 h^2 in 17 steps, stability on: the symmetric point contact holds (stability
+    > 0) through 3.4 h^2; a converged symmetric line contact (F_A 13% higher) exists beside it at
+    3.2 h^2. A run that lands there must say so."""
+    assert_not_silent(solve(coarse_end_of_point_contact(**{"solver.method": method})), *coarse_ref)
+
+
+def test_reference_is_the_continuation(off_centre_ref):
+    """The off-centre reference is not one method's opinion: kinetic damping at a quarter step and 4x
+    finer load steps (0.05 h^2) gives the same curve, the contact one node out at 3.2 h^2 on unloading.
+    (At 0.1 h^2 load steps kinetic damping still keeps the contact one node further in, whatever its
+    pseudo-time step: the hop of test_return_from_the_off_centre_branch_is_not_silent.)"""
+    fire_FA = off_centre_ref[0]
+    kin = rodsim.simulate(off_centre(**{"solver.method": "kinetic", "solver.dt": 0.25 * DEFAULT_DT["kinetic"],
+                                        "solver.tol": 1e-9, "loading.steps": 72}))
+    kin_FA = kin.history["FA"][3::4]
+    assert np.all(np.abs(kin_FA - fire_FA) <= RTOL * np.abs(fire_FA) + ATOL)
+    assert math.isclose(fire_FA[19], 116.76, rel_tol=1e-3)   # 3.2 h^2 unloading (loading: 120.83)
