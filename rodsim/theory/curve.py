@@ -34,6 +34,10 @@ class TheoryCurve:
     friction : friction force f = P_left - P_right at the point contact (0 if frictionless).
     residual : max-norm of the shooting residual (0 for closed forms).
     penetration : max over the rod of |y| - h (<= 0 up to round-off for an admissible state).
+    slip : cumulative slip of the material at the wall contact along the wall, + toward B (L):
+        the sum of the increments of u = x_c - S_c (S_c = s_c - dlA, the material label at the
+        contact), constant while rolling and without contact; 0 for frictionless walls.
+    B_state : "stuck" or "slipping" per step (slipping: F_B = +-F_Bmax, dlB changes).
     transitions : list of dicts with keys dlA, FA, from, to, event (located exactly, not at a step).
     """
 
@@ -51,6 +55,8 @@ class TheoryCurve:
     friction: np.ndarray
     residual: np.ndarray
     penetration: np.ndarray
+    slip: np.ndarray
+    B_state: np.ndarray
     transitions: list = field(default_factory=list)
 
     def transition(self, event: str) -> dict:
@@ -68,7 +74,8 @@ def empty_rows(n: int) -> dict:
         dlB=np.zeros(n), FA=nan.copy(), PA=nan.copy(), kappaA=nan.copy(), FB=nan.copy(),
         PB=nan.copy(), energy=nan.copy(), pattern=np.full(n, NOT_COMPUTED, dtype=object),
         contact_x=np.full((n, 2), np.nan), contact_N=np.full((n, 2), np.nan),
-        friction=np.zeros(n), residual=nan.copy(), penetration=nan.copy(),
+        friction=np.zeros(n), residual=nan.copy(), penetration=nan.copy(), slip=np.zeros(n),
+        B_state=np.full(n, "stuck", dtype=object),
     )
 
 

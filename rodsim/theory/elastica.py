@@ -4,13 +4,16 @@ Frictionless walls: the state depends only on the length l = 1 + dlA - dlB insid
 Rigid clamp: free (closed form), symmetric point contact, symmetric line contact, up to the
 clamped-clamped buckling of the flat segment (P b^2 = 4 pi^2, where the computed range ends).
 Elastic clamp: free and off-centre point contact, up to the start of line contact (line contact
-with an elastic clamp is not computed). Wall friction (_friction; B stuck, FBmax = inf): point
-contact tracked incrementally by a return mapping on the slip of the material at the contact
-(rolling_point: e2, the excess length of the span between the contact and B, frozen;
-rolling_sliding_point: f = sign(d e2) mu N); see the section "wall friction" below. Validated for
-the rigid clamp (tests/theory/test_friction.py, tests/test_validation_friction.py).
-Friction capacity F_Bmax at B (frictionless walls only): B is stuck while F_B < F_Bmax; at
-F_B = F_Bmax the rod slides out with a frozen shape (dlB grows one to one with dlA).
+with an elastic clamp is not computed). Friction capacity F_Bmax at B, frictionless walls: B is
+stuck while F_B < F_Bmax; at F_B = F_Bmax the rod slides out with a frozen shape (dlB grows one to
+one with dlA); pulled back in (tension F_Bmax) once the straight rod would have to stretch.
+Wall friction (_friction), any clamp, B stuck or slipping: point contact tracked incrementally by
+a return mapping on the slip of the material at the contact (rolling_point: the slip u frozen;
+rolling_sliding_point: f = sign(du) mu N) and on the slip of B (stuck: dlB frozen, |F_B| <= F_Bmax;
+slipping: F_B = F_Bmax, the inside length l unknown); see the section "wall friction" below.
+Validated against the simulator in tests/test_validation_friction.py (B stuck: rigid and elastic
+clamp) and tests/test_validation_clamp_friction.py (B slipping); the energy balance with friction
+(work at A = stored energy + wall and clamp dissipation) in tests/theory/test_friction_clamp.py.
 """
 from __future__ import annotations
 
@@ -141,8 +144,10 @@ def _frictionless(h, path_dlA, ta, tb, FBmax):
                 trans.append(transition(dlB + e_star, FBmax, "stuck", "slipping", "protrusion"))
             e = e_star
             dlB = d - e_star
+            rows["B_state"][i] = "slipping"
         elif e < 0:  # pulled back in while straight: tension F_Bmax
             e, dlB = 0.0, d
+            rows["B_state"][i] = "slipping"
         s = path.state(e)
         if s is not None:
             if e == 0 and d < path_dlA[max(i - 1, 0)]:
@@ -170,26 +175,35 @@ def _protrusion_excess(path, FBmax):
 
 
 # ----------------------------------------------------------------------------- wall friction
-# Kinematics of the point contact (B stuck, dlB = 0). Material enters at A, so the material at
-# arclength s from A has the label S = s - dlA. With the contact at arclength s_c and abscissa x_c
-# on the wall (theta = 0 there) the material at the contact moves along the wall with velocity
-#     v_slip = dx_c - dS_c = d(x_c - s_c + dlA) = d e2,   e2 = (l - s_c) - (1 - x_c),
-# the excess length of the span between the contact and B. Rolling without slip freezes e2
-# (closure ("stick", e2)); rolling+sliding has f = sigma mu N with sigma = sign(d e2): the wall's
-# friction on the rod is -f along x (shooting.py), so f > 0 opposes a slip toward B.
-# Tracking is a return mapping per load step: the stick trial (e2 frozen at its value at the end
-# of the previous step) is accepted if |f| <= mu N; otherwise the contact slides with
-# sigma = sign(f_trial), and the slide solution must then move e2 in the direction sigma.
-# F_A = P1 - kappa_A^2/2, F_B = P2 - kappa_B^2/2 (rigid clamp), so F_A - F_B = f.
+# Kinematics of the point contact. Material enters at A, so the material at arclength s from A has
+# the label S = s - dlA (whether B is stuck or slips). With the contact at arclength s_c and
+# abscissa x_c on the wall (theta = 0 there) the material at the contact moves along the wall with
+#     v_slip = dx_c - dS_c = du,   u = x_c - s_c + dlA = dlA - e1 = e2 + dlB,
+# where e1 = s_c - x_c and e2 = (l - s_c) - (1 - x_c) are the excess lengths of the spans A-contact
+# and contact-B (e1 + e2 = l - 1 = dlA - dlB). Rolling without slip freezes u: with B stuck that is
+# e2 frozen (closure ("stick", e2)), with B slipping e1 = dlA - u (closure ("stick_left", e1)).
+# Rolling+sliding has f = sigma mu N with sigma = sign(du): the wall's friction on the rod is -f
+# along x (shooting.py), so f > 0 opposes a slip toward B.
+# Clamp B: stuck while |F_B| <= F_Bmax (l = 1 + dlA - dlB with dlB frozen); slipping, F_B = F_Bmax
+# closes the system for the unknown l (gen_point_slipB) and dlB = 1 + dlA - l grows. A slipping
+# clamp moves the material through the whole channel: with the contact sliding (f = mu N) both
+# conditions fix the state, whose shape is then frozen (u grows one to one with dlA, like dlB).
+# Tracking is a return mapping per load step: the stick trial (u frozen, B stuck) is accepted if
+# |f| <= mu N and F_B <= F_Bmax; otherwise the contact slides with sigma = sign(f_trial), and the
+# slide solution must then move u in the direction sigma. If F_B then exceeds F_Bmax, the point on
+# the step's branch where F_B = F_Bmax is located and the rest of the step is tracked with B
+# slipping (stick trial first, then slide). Events inside a step are located, not stepped.
+# F_A = P1 - kappa_A^2/2 and F_B = P_B - kappa_B^2/2 (the thrusts: -H at A and B), so F_A - F_B = f.
 TOL_F = 1e-7  # friction-cone and slip-direction tolerances (EI/L^2, L)
 TOL_PEN = 1e-9  # penetration tolerance (L)
+TOL_B = 1e-9  # F_B = F_Bmax tolerance, relative to F_Bmax
 
 
 class FrictionStateError(RuntimeError):
     """A tracked state violates residual, penetration, N >= 0, |f| <= mu N or the slip direction."""
 
 
-def _check(s, h, mu, where):
+def _check(s, h, mu, where, FBmax=np.inf, B_slip=False):
     N, f = s.cN[0], s.f
     bad = []
     if not s.res < 1e-8:
@@ -200,6 +214,10 @@ def _check(s, h, mu, where):
         bad.append(f"N = {N:.3e} < 0")
     if abs(f) > mu * N + TOL_F * (1 + abs(N)):
         bad.append(f"|f| = {abs(f):.6e} > mu N = {mu * N:.6e}")
+    if B_slip and abs(s.FB - FBmax) > TOL_B * (1 + FBmax) * 10:
+        bad.append(f"B slips with F_B = {s.FB:.9g} != F_Bmax = {FBmax:.9g}")
+    if not B_slip and abs(s.FB) > FBmax * (1 + TOL_B) + TOL_F:
+        bad.append(f"B stuck with |F_B| = {abs(s.FB):.9g} > F_Bmax = {FBmax:.9g}")
     if bad:
         raise FrictionStateError(f"{where}: " + ", ".join(bad))
 
@@ -230,6 +248,8 @@ def _cone_event(h, ta, tb, e2, sigma, mu, z, l0, l1):
     def g(l):
         s = pt.gen_point(l, h, ta, tb, ("stick", e2), za, "rolling_point")
         return sigma * s.f - mu * s.cN[0]
+    if g(ls[k - 1]) >= 0:  # on the cone already (a load step ending at the event)
+        return ls[k - 1]
     return brentq(g, min(ls[k - 1], ls[k]), max(ls[k - 1], ls[k]), xtol=1e-15)
 
 
@@ -259,87 +279,237 @@ def _solve(h, ta, tb, closure, z, l0, l1, label):
     return s
 
 
-def _friction(h, path_dlA, ta, tb, mu):
-    """Point contact with Coulomb friction mu (B stuck), tracked step by step along the dlA path."""
+def _label(closure):
+    return "rolling_sliding_point" if closure[0] == "slide" else "rolling_point"
+
+
+def _contact_step(h, ta, tb, mu, mode, sigma, z, e2, l_prev, l, rev, dlB):
+    """One load step of the point contact with B stuck, from the state z at l_prev to l.
+
+    Returns (state, mode, sigma, segments, events): segments are the branch pieces the step
+    followed, (closure, z_start, l_start, l_end, z_end); events are (l, transition) inside the step."""
+    events, segs = [], []
+    st = _solve(h, ta, tb, ("stick", e2), z, l_prev, l, "rolling_point")
+    if abs(st.f) <= mu * st.cN[0] + TOL_F * (1 + abs(st.cN[0])) and st.cN[0] >= -TOL_F:
+        if mode == "slide":
+            lx = _slip_stop_event(h, ta, tb, sigma, mu, z, l_prev, l, rev)
+            sx = pt.gen_point(lx, h, ta, tb, ("slide", sigma * mu), z, "rolling_sliding_point")
+            events.append((lx, transition(lx - 1 + dlB, sx.FA, "rolling_sliding_point", "rolling_point",
+                                          "slip_to_stick")))
+        return st, "stick", sigma, [(("stick", e2), z, l_prev, l, st.z)], events
+    sig_new = float(np.sign(st.f))
+    z0, l0 = z, l_prev
+    if mode == "slide" and sigma != 0 and sig_new != sigma:  # the whole stick range lies in this step
+        lx = _slip_stop_event(h, ta, tb, sigma, mu, z, l_prev, l, rev)
+        sx = _solve(h, ta, tb, ("slide", sigma * mu), z, l_prev, lx, "rolling_sliding_point")
+        events.append((lx, transition(lx - 1 + dlB, sx.FA, "rolling_sliding_point", "rolling_point",
+                                      "slip_to_stick")))
+        if lx != l_prev:
+            segs.append((("slide", sigma * mu), z, l_prev, lx, sx.z))
+        mode = "stick"
+    if mode == "stick":  # slip starts where the stick branch meets the cone f = sigma mu N
+        lx = _cone_event(h, ta, tb, e2, sig_new, mu, z, l_prev, l)
+        sx = _solve(h, ta, tb, ("stick", e2), z, l_prev, lx, "rolling_point")
+        events.append((lx, transition(lx - 1 + dlB, sx.FA, "rolling_point", "rolling_sliding_point",
+                                      "stick_to_slip")))
+        segs.append((("stick", e2), z, l_prev, lx, sx.z))
+        z0, l0 = sx.z, lx
+    s = _solve(h, ta, tb, ("slide", sig_new * mu), z0, l0, l, "rolling_sliding_point")
+    segs.append((("slide", sig_new * mu), z0, l0, l, s.z))
+    if sig_new * (s.info["e2"] - e2) < -TOL_F * 1e-3 and s.cN[0] >= 0:
+        raise FrictionStateError(f"l = {l:.6g}: sliding with sigma = {sig_new:+.0f} moves the "
+                                 f"contact material the other way (d e2 = {s.info['e2'] - e2:.3e})")
+    return s, "slide", sig_new, segs, events
+
+
+def _B_onset(h, ta, tb, FBmax, segs):
+    """First point of the step's branch pieces where F_B reaches F_Bmax: (piece index, l, state).
+
+    F_B grows along a loading piece; the crossing is bracketed by the piece's ends and located by
+    brentq, each trial continued from the piece's end state (the start may be the first contact,
+    where the point-contact branch leaves the free one with an infinite slope)."""
+    for k, (closure, z0, l0, l1, z1) in enumerate(segs):
+        label = _label(closure)
+        s1 = pt.gen_point(l1, h, ta, tb, closure, z1, label)
+        if s1.FB <= FBmax:
+            continue
+        s0 = pt.gen_point(l0, h, ta, tb, closure, z0, label)
+        if s0.FB >= FBmax * (1 - TOL_B):
+            return k, l0, s0
+
+        def state(l, closure=closure, z1=z1, l1=l1, label=label):
+            q = _solve(h, ta, tb, closure, z1, l1, l, label)
+            if not q.res < 1e-8:
+                raise FrictionStateError(f"l = {l:.9g}: no converged state while locating F_B = F_Bmax")
+            return q
+        lx = brentq(lambda l: state(l).FB - FBmax, min(l0, l1), max(l0, l1), xtol=1e-15)
+        return k, lx, state(lx)
+    return None
+
+
+def _solve_slipB(h, ta, tb, FBmax, closure_at, s0, d0, d1, label):
+    """B slipping (F_B = F_Bmax, l unknown): continuation in dlA from the state s0 at d0 to d1;
+    closure_at(d) gives the contact closure at dlA = d."""
+    n = max(1, int(np.ceil(abs(d1 - d0) / (MAX_SUBSTEP * h**2))))
+    s = s0
+    for d in np.linspace(d0, d1, n + 1)[1:]:
+        s = pt.gen_point_slipB(h, ta, tb, closure_at(d), np.r_[s.z, s.info["l"]], FBmax, label)
+    return s
+
+
+def _slipB_step(h, ta, tb, mu, FBmax, mode, sigma, s0, d0, d):
+    """From the state s0 at dlA = d0 (F_B = F_Bmax) to d with B slipping outward.
+
+    Return mapping on the contact: stick trial (u = d0 - e1 frozen), else slide with
+    sigma = sign(f_trial) from the cone point on. Returns (state, mode, sigma, events)."""
+    events = []
+    u0 = d0 - s0.info["e1"]
+    stick = (lambda dd: ("stick_left", dd - u0))
+    st = _solve_slipB(h, ta, tb, FBmax, stick, s0, d0, d, "rolling_point")
+    dlB_step = (d - d0) - (st.info["l"] - s0.info["l"])
+    if abs(st.f) <= mu * st.cN[0] + TOL_F * (1 + abs(st.cN[0])) and st.cN[0] >= -TOL_F:
+        if dlB_step < -TOL_F:
+            raise FrictionStateError(f"dlA = {d:.6g}: B would slip inward while loaded (F_B = F_Bmax)")
+        if mode == "slide":  # the slip of the contact stops where B starts to slip
+            events.append(transition(d0, s0.FA, "rolling_sliding_point", "rolling_point", "slip_to_stick"))
+        return st, "stick", sigma, events
+    sig = float(np.sign(st.f))
+    sa, da = s0, d0
+    if mode == "stick":  # locate the cone point f = sig mu N along the stick branch (in dlA)
+        def g(q):
+            return sig * q.f - mu * q.cN[0]
+        n = max(1, int(np.ceil(abs(d - d0) / (MAX_SUBSTEP * h**2))))
+        sp, dp = s0, d0
+        for dd in np.linspace(d0, d, n + 1)[1:]:
+            sq = _solve_slipB(h, ta, tb, FBmax, stick, sp, dp, dd, "rolling_point")
+            if g(sq) > 0:
+                if g(sp) >= 0:  # on the cone already
+                    sa, da = sp, dp
+                else:
+                    da = brentq(lambda t, sp=sp, dp=dp: g(_solve_slipB(h, ta, tb, FBmax, stick, sp, dp, t, "")),
+                                dp, dd, xtol=1e-15)
+                    sa = _solve_slipB(h, ta, tb, FBmax, stick, sp, dp, da, "rolling_point")
+                break
+            sp, dp = sq, dd
+        events.append(transition(da, sa.FA, "rolling_point", "rolling_sliding_point", "stick_to_slip"))
+    slide = (lambda dd: ("slide", sig * mu))
+    s = _solve_slipB(h, ta, tb, FBmax, slide, sa, da, d, "rolling_sliding_point")
+    du = (d - s.info["e1"]) - (da - sa.info["e1"])
+    dlB_step = (d - da) - (s.info["l"] - sa.info["l"])
+    if sig * du < -TOL_F * 1e-3 or dlB_step < -TOL_F:
+        raise FrictionStateError(f"dlA = {d:.6g}: with B slipping, sliding with sigma = {sig:+.0f} moves the "
+                                 f"contact material by {du:.3e} and B by {dlB_step:.3e}")
+    return s, "slide", sig, events
+
+
+def _slips_before_contact(path, FBmax, d1):
+    """True if F_B reaches F_Bmax on the straight or free rod (before the first wall contact)."""
+    if FBmax <= path.state(1e-12 * path.h**2).FA:
+        return True
+    return any(path.state(e).FA >= FBmax for e in np.linspace(0, d1, 9)[1:])
+
+
+def _friction(h, path_dlA, ta, tb, mu, FBmax=np.inf):
+    """Point contact with Coulomb friction mu, tracked step by step along the dlA path; clamp B
+    with friction capacity FBmax (inf: never slips)."""
     path = _Path(h, ta, tb)
-    rows = empty_rows(path_dlA.size)
     d1 = path.events[0]["dlA"]
+    if np.isfinite(FBmax) and _slips_before_contact(path, FBmax, d1):
+        return _frictionless(h, path_dlA, ta, tb, FBmax)  # no wall contact ever: friction never acts
+    rows = empty_rows(path_dlA.size)
     if path.rigid:
         s = path.state(d1)
         z_c = np.r_[s.z, (1 + d1) / 2, 0.0, 0.0]
     else:
         z_c = np.asarray(path.z_contact[:6], float)
     l1 = 1 + d1
-    e2_c = pt.gen_point_state(z_c, l1, h, ta, tb, ("free",), 0.0, "").info["e2"]
+    s_c = pt.gen_point_state(z_c, l1, h, ta, tb, ("free",), 0.0, "")
+    e2_c, e1_c = s_c.info["e2"], s_c.info["e1"]
     ratio, _ = _stick_onset_ratio(h, ta, tb, z_c, l1, e2_c)
     onset = "rolling_point" if ratio <= mu else "rolling_sliding_point"
     trans = []
     mode, z, e2, sigma, d_prev = "free", z_c, e2_c, 0.0, None
+    dlB, B_slip, slip, u = 0.0, False, 0.0, np.nan
     for i, d in enumerate(path_dlA):
-        l = 1 + d
+        e = d - dlB
         rev = i >= 2 and (path_dlA[i - 1] - path_dlA[i - 2]) * (d - path_dlA[i - 1]) < 0
-        if mode == "free" or d <= d1:
-            if d > d1 and mode == "free":  # contact made within this step
-                trans.append(transition(d1, path.events[0]["FA"], "none", onset, "first_contact"))
+        if mode == "free" or e <= d1:
+            if e > d1 and mode == "free":  # contact made within this step
+                trans.append(transition(d1 + dlB, path.events[0]["FA"], "none", onset, "first_contact"))
                 mode, z, e2, l_prev, sigma = ("stick" if onset == "rolling_point" else "slide"), z_c, e2_c, l1, 0.0
+                u = d1 + dlB - e1_c
             else:
+                # stuck, a straight rod would stretch: B slips inward (pulled in) with tension F_Bmax
+                pulled = e < 0 and np.isfinite(FBmax)
+                if B_slip and not pulled:
+                    trans.append(transition(d_prev, rows["FA"][i - 1], "slipping", "stuck", "B_stick"))
                 if mode != "free":  # contact lost within this step (N reached 0 at d1)
                     label = "rolling_point" if mode == "stick" else "rolling_sliding_point"
-                    trans.append(transition(d1, path.events[0]["FA"], label, "none", "contact_loss"))
+                    trans.append(transition(d1 + dlB, path.events[0]["FA"], label, "none", "contact_loss"))
+                    slip += (d1 + dlB - e1_c) - u
                     mode = "free"
-                _fill(rows, i, path.state(d), h)
-                d_prev = d
+                if pulled:
+                    if not B_slip:
+                        trans.append(transition(dlB, 0.0, "stuck", "slipping", "pull_in"))
+                    dlB, e = d, 0.0
+                st = path.state(e)
+                if pulled:
+                    st.FA = st.FB = st.PA = st.PB = -FBmax
+                _fill(rows, i, st, h)
+                rows["dlB"][i], rows["slip"][i] = dlB, slip
+                rows["B_state"][i] = "slipping" if pulled else "stuck"
+                B_slip, d_prev = pulled, d
                 continue
         else:
-            l_prev = 1 + d_prev
-        # stick trial: the material at the contact does not move along the wall
-        st = _solve(h, ta, tb, ("stick", e2), z, l_prev, l, "rolling_point")
-        if abs(st.f) <= mu * st.cN[0] + TOL_F * (1 + abs(st.cN[0])) and st.cN[0] >= -TOL_F:
-            if mode == "slide":
-                lx = _slip_stop_event(h, ta, tb, sigma, mu, z, l_prev, l, rev)
-                sx = pt.gen_point(lx, h, ta, tb, ("slide", sigma * mu), z, "rolling_sliding_point")
-                trans.append(transition(lx - 1, sx.FA, "rolling_sliding_point", "rolling_point",
-                                        "slip_to_stick"))
-            mode, s = "stick", st
-        else:
-            sig_new = float(np.sign(st.f))
-            z0 = z
-            l0 = l_prev
-            if mode == "slide" and sigma != 0 and sig_new != sigma:  # the whole stick range lies in this step
-                lx = _slip_stop_event(h, ta, tb, sigma, mu, z, l_prev, l, rev)
-                sx = _solve(h, ta, tb, ("slide", sigma * mu), z, l_prev, lx, "rolling_sliding_point")
-                trans.append(transition(lx - 1, sx.FA, "rolling_sliding_point", "rolling_point",
-                                        "slip_to_stick"))
-                mode = "stick"
-            if mode == "stick":  # slip starts where the stick branch meets the cone f = sigma mu N
-                lx = _cone_event(h, ta, tb, e2, sig_new, mu, z, l_prev, l)
-                sx = _solve(h, ta, tb, ("stick", e2), z, l_prev, lx, "rolling_point")
-                trans.append(transition(lx - 1, sx.FA, "rolling_point", "rolling_sliding_point",
-                                        "stick_to_slip"))
-                z0, l0 = sx.z, lx
-            sigma = sig_new
-            s = _solve(h, ta, tb, ("slide", sigma * mu), z0, l0, l, "rolling_sliding_point")
-            if sigma * (s.info["e2"] - e2) < -TOL_F * 1e-3 and s.cN[0] >= 0:
-                raise FrictionStateError(f"dlA = {d:.6g}: sliding with sigma = {sigma:+.0f} moves the "
-                                         f"contact material the other way (d e2 = {s.info['e2'] - e2:.3e})")
-            mode = "slide"
-        label = s.pattern
+            l_prev = 1 + d_prev - dlB
+        l = 1 + e
+        s, new_mode, new_sigma, segs, events = _contact_step(h, ta, tb, mu, mode, sigma, z, e2, l_prev, l,
+                                                             rev, dlB)
+        new_B, new_dlB = False, dlB
+        if np.isfinite(FBmax) and s.cN[0] >= -TOL_F and s.FB > FBmax * (1 + TOL_B):
+            onset_B = _B_onset(h, ta, tb, FBmax, segs)
+            if onset_B is None:
+                raise FrictionStateError(f"dlA = {d:.6g}: F_B > F_Bmax but no crossing located")
+            k, lB, sB = onset_B
+            direction = np.sign(l - l_prev)
+            events = [ev for ev in events if direction * (ev[0] - lB) <= 0]  # those before the onset
+            closure = segs[k][0]
+            on_mode = "slide" if closure[0] == "slide" else "stick"
+            on_sigma = float(np.sign(closure[1])) if on_mode == "slide" else sigma
+            dB = lB - 1 + dlB
+            if not B_slip:
+                events.append((lB, transition(dB, sB.FA, "stuck", "slipping", "protrusion")))
+            s, new_mode, new_sigma, ev2 = _slipB_step(h, ta, tb, mu, FBmax, on_mode, on_sigma, sB, dB, d)
+            events += [(np.inf, t) for t in ev2]
+            new_B, new_dlB = True, 1 + d - s.info["l"]
+        elif B_slip:
+            events.insert(0, (l_prev, transition(d_prev, rows["FA"][i - 1], "slipping", "stuck", "B_stick")))
+        s.pattern = _label(("slide",) if new_mode == "slide" else ("stick",))
         if s.cN[0] < -TOL_F:  # contact lost inside the step
-            closure = ("stick", e2) if mode == "stick" else ("slide", sigma * mu)
+            closure = ("stick", e2) if new_mode == "stick" else ("slide", new_sigma * mu)
             dl, se = pt.gen_point_event(h, ta, tb, closure, np.r_[z, l_prev], "contact")
-            trans.append(transition(dl, se.FA, label, "none", "contact_loss"))
+            trans.extend(t for _, t in events)
+            trans.append(transition(dl + dlB, se.FA, s.pattern, "none", "contact_loss"))
+            slip += (dl + dlB - se.info["e1"]) - u
             mode = "free"
-            _fill(rows, i, path.state(d), h)
-            d_prev = d
+            _fill(rows, i, path.state(d - dlB), h)
+            rows["dlB"][i], rows["slip"][i] = dlB, slip
+            d_prev, B_slip = d, False
             continue
+        trans.extend(t for _, t in events)
         if s.kappaA < 0:  # the contact curvature has crossed zero: line contact (not computed)
-            closure = ("stick", e2) if mode == "stick" else ("slide", sigma * mu)
+            closure = ("stick", e2) if new_mode == "stick" else ("slide", new_sigma * mu)
             dl, se = pt.gen_point_event(h, ta, tb, closure, np.r_[z, l_prev], "line")
-            trans.append(transition(dl, se.FA, label, NOT_COMPUTED, "point_to_line"))
+            trans.append(transition(dl + dlB, se.FA, s.pattern, NOT_COMPUTED, "point_to_line"))
             break
-        _check(s, h, mu, f"dlA = {d:.6g} ({label})")
+        _check(s, h, mu, f"dlA = {d:.6g} ({s.pattern}, B {'slipping' if new_B else 'stuck'})", FBmax, new_B)
+        u_new = d - s.info["e1"]
+        slip += u_new - u
         _fill(rows, i, s, h)
-        z, e2, d_prev = s.z, s.info["e2"], d
+        rows["dlB"][i], rows["slip"][i] = new_dlB, slip
+        rows["B_state"][i] = "slipping" if new_B else "stuck"
+        mode, sigma, z, e2, d_prev, u = new_mode, new_sigma, s.z, s.info["e2"], d, u_new
+        dlB, B_slip = new_dlB, new_B
     return rows, trans
 
 
@@ -351,10 +521,12 @@ def elastica_curve(h: float, dlA, alpha: float = np.inf, beta: float = np.inf, m
     h: half channel width (walls y = +-h); dlA: fed lengths in path order (unload=True appends the
     reversed path back to the first value); alpha, beta: clamp spring stiffnesses (EI/L^3, EI/L;
     inf = rigid); mu1: wall friction coefficient; FBmax = 2 mu_B F1: friction capacity of the clamp
-    (EI/L^2; frictionless walls only: mu1 > 0 with finite FBmax raises NotImplementedError).
+    (EI/L^2; inf: B never slips).
     With mu1 > 0 the path is tracked in the given order (history dependent); a state violating
-    the checks (residual, penetration, N >= 0, |f| <= mu1 N, slip direction) raises
-    FrictionStateError. Forces are compressive positive, in EI/L^2.
+    the checks (residual, penetration, N >= 0, |f| <= mu1 N, slip directions of the contact and of
+    B, |F_B| <= F_Bmax, F_B = F_Bmax while B slips) raises FrictionStateError. Forces are
+    compressive positive, in EI/L^2. The curve's ``slip`` (cumulative slip of the contact material)
+    and ``dlB`` give the dissipation: integral of |f| d(slip) at the wall, F_Bmax |d dlB| at B.
     States beyond the computed range (secondary buckling of the flat segment; line contact with
     an elastic clamp or with friction) have pattern NOT_COMPUTED and nan values.
     """
@@ -367,9 +539,7 @@ def elastica_curve(h: float, dlA, alpha: float = np.inf, beta: float = np.inf, m
     if unload:
         path = np.r_[path, path[::-1][1:]]
     if mu1 > 0:
-        if not np.isinf(FBmax):
-            raise NotImplementedError("wall friction with a slipping clamp (finite FBmax) is not computed")
-        rows, trans = _friction(h, path, ta, tb, mu1)
+        rows, trans = _friction(h, path, ta, tb, mu1, FBmax)
     else:
         rows, trans = _frictionless(h, path, ta, tb, FBmax)
     return TheoryCurve(dlA=path, transitions=sorted(trans, key=lambda t: t["dlA"]) if mu1 == 0

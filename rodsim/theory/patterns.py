@@ -175,7 +175,9 @@ def gen_free(l, ta, tb, z0) -> State:
 
 def gen_point_res(z, l, h, ta, tb, closure):
     """Point contact at s_c, any clamp, friction f = P_left - P_right.
-    z = (kappa_A, P1, Q1, s_c, N, f); closure: ("free",), ("stick", e2) or ("slide", sigma*mu)."""
+    z = (kappa_A, P1, Q1, s_c, N, f); closure: ("free",), ("stick", e2) (excess length e2 of the
+    span from the contact to B frozen), ("stick_left", e1) (excess length e1 = s_c - x_c of the span
+    from A to the contact frozen) or ("slide", sigma*mu)."""
     kap, P1, Q1, sc, N, f = z[:6]
     c = span([0, 0, 0, kap, 0], P1, Q1, sc)
     e = span(c, P1 - f, Q1 + N, l - sc)
@@ -184,6 +186,8 @@ def gen_point_res(z, l, h, ta, tb, closure):
         close = f
     elif kind == "stick":
         close = (l - sc) - (1 - c[0]) - closure[1]
+    elif kind == "stick_left":
+        close = sc - c[0] - closure[1]
     else:
         close = f - closure[1] * N
     return np.array([c[1] - h, c[2], e[0] - 1] + _bc(e, Q1 + N, ta, tb) + [close]), c, e
@@ -198,7 +202,7 @@ def gen_point_state(z, l, h, ta, tb, closure, res, label) -> State:
     return State(P1 - kap**2 / 2, P1, kap, thrust(e[3], e[2], P2, Q2),
                  P2 * np.cos(e[2]) - Q2 * np.sin(e[2]), e[4] + _spring_energy(e, ta, tb), label,
                  (c[0], np.nan), (N, np.nan), f=f, res=res, ymax=ymax, z=z[:6],
-                 info={"curv_contact": c[3], "e2": (l - sc) - (1 - c[0])})
+                 info={"curv_contact": c[3], "e2": (l - sc) - (1 - c[0]), "e1": sc - c[0], "l": l})
 
 
 def gen_point(l, h, ta, tb, closure, z0, label) -> State:
@@ -220,3 +224,13 @@ def gen_point_event(h, ta, tb, closure, z0, event) -> tuple[float, State]:
         return np.append(r, extra)
     z, res, ok = newton(fun, z0)
     return z[6] - 1, gen_point_state(z, z[6], h, ta, tb, closure, res, "rolling_sliding_point")
+
+
+def gen_point_slipB(h, ta, tb, closure, z0, FB, label) -> State:
+    """Point contact while B slips: the inside length l is unknown and F_B = P_B - kappa_B^2/2 = FB
+    (+-F_Bmax) closes the system. z0 = (kappa_A, P1, Q1, s_c, N, f, l); info["l"] is the length."""
+    def fun(zz):
+        r, _, e = gen_point_res(zz, zz[6], h, ta, tb, closure)
+        return np.append(r, thrust(e[3], e[2], zz[1] - zz[5], zz[2] + zz[4]) - FB)
+    z, res, _ = newton(fun, z0)
+    return gen_point_state(z, z[6], h, ta, tb, closure, res, label)

@@ -88,6 +88,11 @@ def test_large_mu_sticks_reversibly():
     np.testing.assert_allclose(c.FA[n:], c.FA[:n - 1][::-1], rtol=1e-7)
 
 
-def test_friction_with_slipping_clamp_not_computed():
-    with pytest.raises(NotImplementedError):
-        elastica_curve(H, [0.0, 0.001], mu1=0.1, FBmax=100.0)
+def test_clamp_capacity_above_the_forces_reached_never_slips():
+    """A finite F_Bmax above every F_B of the cycle gives the B-stuck curve (slipping B: see
+    test_friction_clamp.py)."""
+    c = _cycle(0.2, steps=14)
+    big = elastica_curve(H, np.linspace(0.0, 2.8 * H * H, 15), mu1=0.2, FBmax=1.01 * np.nanmax(c.FB),
+                         unload=True)
+    assert np.all(big.B_state == "stuck") and np.all(big.dlB == 0)
+    np.testing.assert_allclose(big.FA, c.FA, rtol=1e-9)
