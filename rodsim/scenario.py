@@ -4,6 +4,7 @@ from __future__ import annotations
 import tomllib
 from pathlib import Path
 
+from .accuracy import resolve
 from .errors import ScenarioError
 from .scene import Scene, scene_from_dict, to_nondimensional
 
@@ -24,7 +25,7 @@ def parse_override(text: str) -> tuple[str, object]:
 
 def load_scenario(path, overrides=()) -> Scene:
     """Read a scenario file and apply overrides (``["section.key=value", ...]``, in the file's units);
-    returns the Scene (nondimensional, with its units)."""
+    returns the Scene (nondimensional, with its units), with ``solver.accuracy`` resolved (rodsim.accuracy)."""
     path = Path(path)
     try:
         raw = path.read_bytes()
@@ -43,4 +44,4 @@ def load_scenario(path, overrides=()) -> Scene:
         if not isinstance(table, dict):
             raise ScenarioError(f"[{section}] must be a table of keys")
         table[name] = value
-    return scene_from_dict(to_nondimensional(data))
+    return resolve(scene_from_dict(to_nondimensional(data)))

@@ -142,7 +142,10 @@ class Solver:
     ``mirror`` to restrict the relaxation to shapes symmetric about x = L/2 (follows the symmetric branch
     of a mirror-symmetric scene: rigid clamp, frictionless walls; the stability indicator tells whether
     that branch is stable against asymmetric perturbations); stability: compute the stability indicator
-    of every step (rodsim.stability; costs about 2n force evaluations and an n x n eigenproblem a step).
+    of every step (rodsim.stability; costs about 2n force evaluations and an n x n eigenproblem a step);
+    accuracy: requested relative error in F_A (0 = off): with accuracy > 0, rodsim.accuracy.resolve sets
+    rod.segments and solver.tol (and contact.line_length if the segments need it) from an error model
+    fitted against the elastica; the scenario loader and rodsim.simulate apply it.
     """
     method: str = "fire"
     tol: float = 1e-7
@@ -153,6 +156,7 @@ class Solver:
     allow_unconverged: bool = False
     symmetry: str = "none"
     stability: bool = False
+    accuracy: float = 0.0
 
     def __post_init__(self):
         if self.method not in METHODS:
@@ -169,6 +173,10 @@ class Solver:
             raise ScenarioError(f"solver.stability must be true or false, got {self.stability!r}")
         if not isinstance(self.allow_unconverged, bool):
             raise ScenarioError(f"solver.allow_unconverged must be true or false, got {self.allow_unconverged!r}")
+        accuracy = _number("solver.accuracy", self.accuracy, low=0.0)
+        if accuracy >= 1.0:
+            raise ScenarioError(f"solver.accuracy is a relative error in F_A and must be < 1 (0 = off), got {accuracy!r}")
+        object.__setattr__(self, "accuracy", accuracy)
 
 
 @dataclass(frozen=True)

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .accuracy import resolve as resolve_accuracy
 from .contact import find_regions, pattern_label, transitions
 from .errors import RelaxationError
 from .kernels.history import equilibrium_state, material_reference
@@ -253,6 +254,7 @@ def simulate(scene: Scene, progress: bool = False) -> Result:
     Raises :class:`~rodsim.errors.RelaxationError` (naming the step and the method) if a relaxation
     diverges, or does not converge and ``solver.allow_unconverged`` is false.
     """
+    scene = resolve_accuracy(scene)
     rod, rp = kernel_params(scene)
     compile_s = _compile(rod, rp)
     n, L, FBmax, method = rod.n, rod.L, scene.clamp.FBmax, scene.solver.method
