@@ -15,12 +15,14 @@ def _run(args) -> int:
     from .solver import simulate
 
     scene = load_scenario(args.scenario, args.set)
-    result = simulate(scene, progress=not args.quiet)
+    result = simulate(scene, progress=not args.quiet, stop=_STOP.is_set)
+    _check_stop()
     out = result.write(args.out)
     stats, times = result.solver_stats, result.timings
     print(f"{out}: {stats['load_steps']} load steps, {stats['iterations_per_step']:.0f} iterations/step, "
           f"compile {times['compile_s']:.2f} s, solve {times['solve_s']:.2f} s", file=sys.stderr)
     if args.animate:
+        _check_stop()
         _animate(argparse.Namespace(run_dir=out, frames=args.frames, fps=args.fps, quiet=args.quiet))
     return 0
 
@@ -73,8 +75,20 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
+_STOP = threading.Event()
+
+
 def _terminate(signum, frame):
+    """SIGINT and SIGTERM end a run like Ctrl-C, with nothing half-written. The request is also
+    remembered: Python swallows a KeyboardInterrupt raised inside a finalizer, so the load loop and
+    the steps after it check the flag too."""
+    _STOP.set()
     raise KeyboardInterrupt
+
+
+def _check_stop():
+    if _STOP.is_set():
+        raise KeyboardInterrupt
 
 
 def _interrupted() -> int:
@@ -84,8 +98,10 @@ def _interrupted() -> int:
 
 def main(argv=None) -> int:
     args = _parser().parse_args(argv)
+    _STOP.clear()
     if threading.current_thread() is threading.main_thread():
-        signal.signal(signal.SIGTERM, _terminate)   # SIGTERM ends a run like Ctrl-C: nothing half-written
+        signal.signal(signal.SIGTERM, _terminate)
+        signal.signal(signal.SIGINT, _terminate)
     if getattr(args, "frames", None) is not None and args.frames < 1:
         print("rodsim: error: --frames must be >= 1", file=sys.stderr)
         return 2
@@ -99,10 +115,9 @@ def main(argv=None) -> int:
         return 3
     except KeyboardInterrupt:
         return _interrupted()
-    except SystemError as exc:
-        # a signal that lands while a Numba kernel returns surfaces as SystemError, the
-        # KeyboardInterrupt its context
-        if isinstance(exc.__context__, KeyboardInterrupt) or isinstance(exc.__cause__, KeyboardInterrupt):
+    except SystemError:
+        # a signal that lands while a Numba kernel returns surfaces as SystemError
+        if _STOP.is_set():
             return _interrupted()
         raise
     except (FileNotFoundError, ValueError) as exc:

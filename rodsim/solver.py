@@ -248,8 +248,11 @@ def _compile(rod: RodParams, rp: RelaxParams) -> float:
     return time.perf_counter() - t0
 
 
-def simulate(scene: Scene, progress: bool = False) -> Result:
+def simulate(scene: Scene, progress: bool = False, stop=None) -> Result:
     """Run the load path of ``scene``; returns a :class:`~rodsim.result.Result`.
+
+    ``progress``: a progress bar on stderr; ``stop``: a callable checked before every load step: when
+    it returns true the run ends with KeyboardInterrupt (the CLI's signal flag).
 
     Raises :class:`~rodsim.errors.RelaxationError` (naming the step and the method) if a relaxation
     diverges, or does not converge and ``solver.allow_unconverged`` is false.
@@ -276,6 +279,8 @@ def simulate(scene: Scene, progress: bool = False) -> Result:
     t0 = time.perf_counter()
     try:
         for step, dlA in enumerate(schedule, start=1):
+            if stop is not None and stop():
+                raise KeyboardInterrupt
             # 1. clamp B stuck
             l_trial = L + dlA - dlB
             if l_trial < L - STRAIGHT_TOL:          # stuck would stretch the rod: B slips inward, taut rod

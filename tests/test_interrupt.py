@@ -59,6 +59,7 @@ def test_a_signal_inside_a_kernel_call_is_an_interrupt(monkeypatch, capsys):
     import rodsim.cli as cli
 
     def run(args):
+        cli._STOP.set()          # what the signal handler does before it raises
         try:
             raise KeyboardInterrupt
         except KeyboardInterrupt as exc:
@@ -67,3 +68,19 @@ def test_a_signal_inside_a_kernel_call_is_an_interrupt(monkeypatch, capsys):
     monkeypatch.setattr(cli, "_run", run)
     assert cli.main(["run", "scenarios/default.toml", "--out", "unused"]) == 130
     assert capsys.readouterr().err.endswith(MESSAGE + "\n")
+
+
+def test_a_stop_request_ends_the_load_loop():
+    """The CLI's signal flag reaches the load loop: a request that a swallowed KeyboardInterrupt
+    would lose still ends the run before the next load step."""
+    import rodsim
+
+    calls = []
+
+    def stop():
+        calls.append(1)
+        return len(calls) > 3
+
+    with pytest.raises(KeyboardInterrupt):
+        rodsim.simulate(rodsim.Scene(loading=rodsim.Loading(feed=0.004, steps=10)), stop=stop)
+    assert len(calls) == 4
