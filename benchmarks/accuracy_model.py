@@ -101,7 +101,7 @@ def _scene(h, n, feed, steps, tol, k=K_REF, alpha=math.inf, beta=math.inf, max_i
                         loading=rodsim.Loading(feed=feed, steps=steps, unload=False),
                         solver=rodsim.Solver(tol=tol, max_iter=max_iter, allow_unconverged=True,
                                              symmetry="mirror" if rigid else "none"),
-                        contact=rodsim.Contact(line_length=max(0.015, 1.5 / n)))
+                        contact=rodsim.Contact.for_segments(n))
 
 
 def first_contact(h, alpha=math.inf, beta=math.inf):

@@ -1,6 +1,6 @@
 """Time the default scenario's whole load-unload cycle after compilation, and the compile time apart.
 
-    python benchmarks/core_timing.py [--repeat 3] [--json out.json]
+    python benchmarks/core_timing.py [--repeat 3] [--json benchmarks/results/core_timing.json]
 
 Reports, from one run on this machine: the solve time of the default scenario (N = 100, 200 load
 steps) for each relaxation method and mass (stability indicator off, then FIRE with it on), the best of ``--repeat`` runs, their ratios to the
@@ -11,30 +11,21 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import subprocess
-import sys
 import tempfile
 from pathlib import Path
 
 import rodsim
+from speed_accuracy import compile_seconds   # the same compile probe
 
 ROOT = Path(__file__).resolve().parents[1]
 VARIANTS = [("fire", "banded", False), ("kinetic", "banded", False), ("viscous", "banded", False),
             ("fire", "diagonal", False), ("newton", "banded", False), ("fire", "banded", True)]
-COMPILE_PROBE = "import rodsim, sys; r = rodsim.simulate(rodsim.Scene(loading=rodsim.Loading(feed=0.005, steps=2))); print(r.timings['compile_s'])"
-
-
-def _compile_seconds(cache_dir: str) -> float:
-    env = dict(os.environ, NUMBA_CACHE_DIR=cache_dir)
-    out = subprocess.run([sys.executable, "-c", COMPILE_PROBE], env=env, capture_output=True, text=True, check=True)
-    return float(out.stdout.strip().splitlines()[-1])
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=3)
-    parser.add_argument("--json", type=Path, default=None)
+    parser.add_argument("--json", type=Path, default=ROOT / "benchmarks" / "results" / "core_timing.json")
     parser.add_argument("--variants", default="all", help="'default' to time only FIRE with the banded mass")
     args = parser.parse_args(argv)
 
@@ -55,8 +46,8 @@ def main(argv=None) -> int:
                      "load_steps": st["load_steps"], "max_strain": st["max_strain"]})
     ref = rows[0]["solve_s"]
     with tempfile.TemporaryDirectory() as cache:
-        cold = _compile_seconds(cache)
-        warm = _compile_seconds(cache)
+        cold = compile_seconds(cache)
+        warm = compile_seconds(cache)
 
     print(f"default scenario: N = {base.rod.segments}, {rows[0]['load_steps']} load steps, one core")
     print(f"{'method':9s} {'mass':9s} {'stability':9s} {'solve [s]':>10s} {'ratio':>7s} {'iter/step':>10s} {'unconverged':>12s} "
@@ -67,6 +58,7 @@ def main(argv=None) -> int:
     print(f"compile: cold {cold:.2f} s, warm (cached) {warm:.2f} s, cold/warm = {cold / warm:.1f}")
     print(f"target 2 s for the cycle after compilation: FIRE takes {ref / 2.0:.2f} of it")
     if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps({"variants": rows, "compile_cold_s": cold, "compile_warm_s": warm}, indent=2))
     return 0
 

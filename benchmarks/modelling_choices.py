@@ -107,7 +107,7 @@ def validation_scene(n, k=DEFAULT_K, steps=STEPS, tol=TOL, mass="banded"):
     return rodsim.Scene(channel=rodsim.Channel(H), rod=rodsim.Rod(n), walls=rodsim.Walls(stiffness=k),
                         loading=rodsim.Loading(feed=FEED_H2 * H * H, steps=steps, unload=False),
                         solver=rodsim.Solver(tol=tol, mass=mass, symmetry="mirror", allow_unconverged=True),
-                        contact=rodsim.Contact(line_length=max(0.015, 1.5 / n)))
+                        contact=rodsim.Contact.for_segments(n))
 
 
 def run(scene, repeat):

@@ -57,7 +57,7 @@ def scene_for(method: str, mass: str, n: int, tol: float, steps: int = STEPS) ->
                         loading=rodsim.Loading(feed=FEED_H2 * H * H, steps=steps, unload=False),
                         solver=rodsim.Solver(method=method, mass=mass, tol=tol, symmetry="mirror",
                                              allow_unconverged=True),
-                        contact=rodsim.Contact(line_length=max(0.015, 1.5 / n)))
+                        contact=rodsim.Contact.for_segments(n))
 
 
 def compile_seconds(cache_dir: str) -> float:

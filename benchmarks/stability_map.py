@@ -77,7 +77,7 @@ def frictionless(**changes) -> rodsim.Scene:
     n = 51
     base = rodsim.Scene(channel=rodsim.Channel(H), rod=rodsim.Rod(n),
                         loading=rodsim.Loading(feed=2.8 * H * H, steps=14, unload=False),
-                        contact=rodsim.Contact(line_length=max(0.015, 1.5 / n)))
+                        contact=rodsim.Contact.for_segments(n))
     return base.with_(**changes) if changes else base
 
 
@@ -86,7 +86,7 @@ def friction(**changes) -> rodsim.Scene:
     n = 101
     base = rodsim.Scene(channel=rodsim.Channel(H), rod=rodsim.Rod(n), walls=rodsim.Walls(mu=0.2),
                         loading=rodsim.Loading(feed=2.9 * H * H, steps=56, unload=True),
-                        contact=rodsim.Contact(line_length=max(0.015, 1.5 / n)))
+                        contact=rodsim.Contact.for_segments(n))
     return base.with_(**changes) if changes else base
 
 

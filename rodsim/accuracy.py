@@ -62,7 +62,7 @@ from __future__ import annotations
 import math
 
 from .errors import ScenarioError
-from .scene import MAX_SEGMENTS, MIN_SEGMENTS, MAX_TOL, Scene
+from .scene import MAX_SEGMENTS, MIN_SEGMENTS, MAX_TOL, Contact, Scene
 
 # ---- fitted by benchmarks/accuracy_model.py (python benchmarks/accuracy_model.py); its data and
 # ---- fit: benchmarks/results/accuracy_model.json. Constants rounded up from the fit, p to 2 decimals.
@@ -186,7 +186,7 @@ def plan(scene: Scene) -> dict:
         raise ScenarioError(
             f"solver.accuracy={e:g} needs rod.segments={n} at channel.h={h:g} ({name.replace('_', ' ')} model), "
             f"more than the maximum {MAX_SEGMENTS}; ask for solver.accuracy >= {smallest_accuracy(scene):.2g}")
-    line_length = max(scene.contact.line_length, 1.5 * (1.0 / n))
+    line_length = Contact.for_segments(n, scene.contact.line_length).line_length
     return {"segments": n, "tol": tol, "line_length": line_length, "regime": name,
             "predicted": predicted_error(scene, segments=n, tol=tol)}
 

@@ -16,6 +16,7 @@ from .errors import ScenarioError
 from .kernels.params import MASSES as KERNEL_MASSES, METHODS as KERNEL_METHODS
 
 MIN_SEGMENTS = 16
+MIN_LINE_SEGMENTS = 1.5    # contact.line_length spans at least this many segments (a point contact spreads over 2-3 nodes)
 MAX_SEGMENTS = 5000        # the banded solves are O(n), the stability indicator O(n^3)
 MAX_STEPS = 1_000_000
 MAX_CYCLES = 1000
@@ -187,6 +188,12 @@ class Contact:
     line_length: float = 0.015
     gap_tol: float = 0.01
 
+    @classmethod
+    def for_segments(cls, segments: int, line_length: float = 0.015, gap_tol: float = 0.01) -> "Contact":
+        """The classification for a rod of ``segments`` segments: ``line_length``, raised where needed to
+        span MIN_LINE_SEGMENTS segments (the rule Scene checks)."""
+        return cls(line_length=max(line_length, MIN_LINE_SEGMENTS / segments), gap_tol=gap_tol)
+
     def __post_init__(self):
         object.__setattr__(self, "line_length", _number("contact.line_length", self.line_length, low=1e-4, high=0.5))
         object.__setattr__(self, "gap_tol", _number("contact.gap_tol", self.gap_tol, low=0.0, high=1.0))
@@ -238,8 +245,8 @@ class Scene:
     def __post_init__(self):
         n, h = self.rod.segments, self.channel.h
         ds = 1.0 / n
-        if 1.5 * ds > self.contact.line_length:
-            need = math.ceil(1.5 / self.contact.line_length)
+        if MIN_LINE_SEGMENTS * ds > self.contact.line_length:
+            need = math.ceil(MIN_LINE_SEGMENTS / self.contact.line_length)
             raise ScenarioError(
                 f"rod.segments={n} too few to resolve contact.line_length={self.contact.line_length}: "
                 f"need rod.segments >= {need} (or a larger contact.line_length)")

@@ -31,7 +31,7 @@ def _der(h, n, feed_h2, steps, symmetry, tol=3e-8, allow_unconverged=False):
     scene = rodsim.Scene(channel=rodsim.Channel(h), rod=rodsim.Rod(n),
                          loading=rodsim.Loading(feed=feed_h2 * h * h, steps=steps, unload=False),
                          solver=rodsim.Solver(symmetry=symmetry, tol=tol, allow_unconverged=allow_unconverged),
-                         contact=rodsim.Contact(line_length=max(0.015, 1.5 / n)))
+                         contact=rodsim.Contact.for_segments(n))
     return rodsim.simulate(scene).history
 
 

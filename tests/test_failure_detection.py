@@ -32,7 +32,7 @@ def frictionless(**changes):
     n = 51
     scene = rodsim.Scene(channel=rodsim.Channel(H), rod=rodsim.Rod(n),
                          loading=rodsim.Loading(feed=2.8 * H * H, steps=7, unload=False),
-                         contact=rodsim.Contact(line_length=max(0.015, 1.5 / n)))
+                         contact=rodsim.Contact.for_segments(n))
     return scene.with_(**changes)
 
 
@@ -41,7 +41,7 @@ def friction(**changes):
     n = 101
     scene = rodsim.Scene(channel=rodsim.Channel(H), rod=rodsim.Rod(n), walls=rodsim.Walls(mu=0.2),
                          loading=rodsim.Loading(feed=2.9 * H * H, steps=56, unload=True),
-                         contact=rodsim.Contact(line_length=max(0.015, 1.5 / n)))
+                         contact=rodsim.Contact.for_segments(n))
     return scene.with_(**changes)
 
 

@@ -42,7 +42,7 @@ def test_stiffness_is_the_derivative_of_the_forces(mu, rigid):
         assert 0 < np.sum(slip) < np.sum(normal > 0), "the shape must have stuck and slipping nodes"
     K = np.empty((N + 1, N + 1))
     x, y, sn, cs, fx, fy, _, wall, tfric, _ = work
-    stiffness(q, l, p, normal > 0, sn, cs, fx, fy, wall, tfric, slip, K)
+    stiffness(l, p, normal > 0, sn, cs, fx, fy, wall, tfric, slip, K)
     dof = N if rigid else N + 1
     fd = np.empty((dof, dof))
     eps = 1e-7

@@ -16,7 +16,7 @@ def _der(h, n, feed_h2, steps, mirror=True, **clamp):
     scene = rodsim.Scene(channel=rodsim.Channel(h), rod=rodsim.Rod(n), clamp=rodsim.Clamp(**clamp),
                          loading=rodsim.Loading(feed=feed_h2 * h * h, steps=steps, unload=False),
                          solver=rodsim.Solver(symmetry="mirror" if mirror else "none", tol=3e-8),
-                         contact=rodsim.Contact(line_length=max(0.015, 1.5 / n)))
+                         contact=rodsim.Contact.for_segments(n))
     return rodsim.simulate(scene)
 
 

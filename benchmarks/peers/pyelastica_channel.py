@@ -98,7 +98,7 @@ def rodsim_scene(n: int) -> rodsim.Scene:
     return rodsim.Scene(channel=rodsim.Channel(H), rod=rodsim.Rod(n),
                         loading=rodsim.Loading(feed=FEED_H2 * H * H, steps=RODSIM_STEPS, unload=False),
                         solver=rodsim.Solver(method="fire", mass="banded", tol=1e-5, symmetry="none"),
-                        contact=rodsim.Contact(line_length=max(0.015, 1.5 / n)))
+                        contact=rodsim.Contact.for_segments(n))
 
 
 def run_rodsim(n: int, repeat: int) -> dict:

@@ -40,8 +40,8 @@ _ARMIJO = 1e-4           # sufficient decrease of the residual for a step to be 
 
 
 @njit(cache=True)
-def stiffness(q, l, p, active, sn, cs, fx, fy, wall, tfric, slip, K):
-    """Fill K (n+1 x n+1) with the tangent stiffness -dQ/dq at q, for the wall contacts ``active``.
+def stiffness(l, p, active, sn, cs, fx, fy, wall, tfric, slip, K):
+    """Fill K (n+1 x n+1) with the tangent stiffness -dQ/dq, for the wall contacts ``active``.
 
     The work arrays must hold the state of a :func:`~rodsim.kernels.forces.generalized_forces` call
     at the same q (``active`` = its penetrating nodes gives the exact tangent). Node j moves with the
@@ -156,14 +156,14 @@ def _kkt_step(n, ds, p, mirror, k, jac, K, Q, mu0, mu1, sn, cs, damping, dq):
 
 
 @njit(cache=True)
-def _contact_step(q, l, p, mirror, k, jac, K, Q, mu0, mu1, work, damping, dq):
+def _contact_step(l, p, mirror, k, jac, K, Q, mu0, mu1, work, damping, dq):
     """The Newton step for the piecewise-linear model of the walls (an active-set loop).
 
     The penalty is linearized with the set of nodes the step itself puts in contact: a node that
     does not touch now but whose predicted height passes the wall gets the force
     ``k_wall (|y| - h + dy)`` already in this step, one that touches now but is predicted to leave
     gets none. Without it, a step from a shape touching at one node pushes its neighbours deep into
-    the wall and the line search crawls. Returns False if a KKT system is singular.
+    the wall and the damped steps crawl. Returns False if a KKT system is singular.
     """
     x, y, sn, cs, fx, fy, normal, wall, tfric, slip = work
     n = p.n
@@ -175,7 +175,7 @@ def _contact_step(q, l, p, mirror, k, jac, K, Q, mu0, mu1, work, damping, dq):
     dfx = np.zeros(n + 1)
     dfy = np.zeros(n + 1)
     for _ in range(_ACTIVE_SET_ITERS):
-        stiffness(q, l, p, active, sn, cs, fx, fy, wall, tfric, slip, K)
+        stiffness(l, p, active, sn, cs, fx, fy, wall, tfric, slip, K)
         for j in range(n + 1):
             q_mod[j] = Q[j]
             dfx[j] = 0.0
@@ -295,7 +295,7 @@ def newton(q, l, p, r, xref, tprev):
         accepted = False
         damping = damp
         while not accepted and damping <= _DAMP_MAX:
-            if not _contact_step(q0, l, p, r.mirror, k, jac, K, Q, mu0, mu1, work, damping, dq):
+            if not _contact_step(l, p, r.mirror, k, jac, K, Q, mu0, mu1, work, damping, dq):
                 break
             n_eval += 1
             big = 0.0
