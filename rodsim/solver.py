@@ -25,6 +25,7 @@ import numpy as np
 from .accuracy import resolve as resolve_accuracy
 from .contact import find_regions, pattern_label, transitions
 from .errors import RelaxationError
+from .kernels.forces import extremum_weight, stick_trial
 from .kernels.history import equilibrium_state, material_reference
 from .kernels.params import MASSES, METHODS, RelaxParams, RodParams
 from .kernels.newton import NO_DESCENT, newton
@@ -90,6 +91,7 @@ class _Equilibrium:
     PB: float
     x: np.ndarray
     y: np.ndarray
+    xcon: np.ndarray
     normal: np.ndarray
     wall: np.ndarray
     tfric: np.ndarray
@@ -155,17 +157,29 @@ def _relax_at(q0, l, dlA, hist: _History, rod: RodParams, rp: RelaxParams, q_pla
                 status = FAR_SOLUTION   # Newton is a local corrector: a far equilibrium is left to FIRE to judge
             if status == CONVERGED:
                 break
-    x, y, normal, wall, tfric, slip, fy, e_bend, e_total = equilibrium_state(q, l, rod, xref, tprev)
+    x, y, normal, wall, xcon, ycon, tfric, slip, fx, fy, e_bend, e_total = equilibrium_state(q, l, rod, xref, tprev)
     j = np.arange(n + 1)
-    FB = (-e_bend - np.dot(fy, y) - np.dot(tfric, x - cref * j * l / n) + mux * x[n] + muy * y[n]) / l
-    FA = FB - np.dot(tfric, cref)
+    FB = (-e_bend - np.dot(fy, ycon) - np.dot(fx, x - cref * j * l / n) + mux * x[n] + muy * y[n]) / l
+    FA = FB - np.dot(fx, cref)
     PA = mux - tfric.sum()
     VB = muy if rod.rigid_y else rod.alpha * y[n]
     PB = mux * math.cos(q[n]) + VB * math.sin(q[n])
-    if rod.mu > 0.0:
-        e_total += 0.5 * np.dot(tfric, tfric) / rod.k_stick
-    return _Equilibrium(q, l, status, iters, nev, res, FA, PA, FB, PB, x, y, normal, wall, tfric, slip,
+    if rod.mu > 0.0:   # the stick springs, stiffness w k_stick (forces.stick_trial)
+        for c in np.flatnonzero(tfric):
+            e_total += 0.5 * tfric[c] ** 2 / (extremum_weight(q, c, n) * rod.k_stick)
+    return _Equilibrium(q, l, status, iters, nev, res, FA, PA, FB, PB, x, y, xcon, normal, wall, tfric, slip,
                         xref, tprev, e_total, (mux, muy), retries=retries)
+
+
+def _wall_dissipation(eq: _Equilibrium, rod: RodParams) -> float:
+    """Friction work of one load step at the walls: |T| times the plastic slip of each slipping
+    contact, ``(|trial| - |T|) / (w k_stick)``."""
+    work = 0.0
+    for j in np.flatnonzero(eq.slip):
+        w = extremum_weight(eq.q, j, rod.n)
+        trial = stick_trial(eq.q, j, rod.n, eq.l / rod.n, w, eq.x, rod.k_stick, eq.xref, eq.tprev)[0]
+        work += abs(eq.tfric[j]) * (abs(trial) - abs(eq.tfric[j])) / (w * rod.k_stick)
+    return work
 
 
 def _straight(eq: _Equilibrium, force: float) -> _Equilibrium:
@@ -336,9 +350,7 @@ def simulate(scene: Scene, progress: bool = False, stop=None) -> Result:
             new_dlB = dlA - (eq.l - L) if slipping else dlB
             clamp_work += FBmax * abs(new_dlB - dlB) if slipping and math.isfinite(FBmax) else 0.0
             if rod.mu > 0.0:
-                trial = eq.tprev - rod.k_stick * (eq.x - eq.xref)
-                plastic = np.where(eq.slip, (np.abs(trial) - np.abs(eq.tfric)) / rod.k_stick, 0.0)
-                wall_work += float(np.dot(np.abs(eq.tfric), plastic))
+                wall_work += _wall_dissipation(eq, rod)
             work_A += 0.5 * (eq.FA + FA_prev) * (dlA - dlA_prev)
             FA_prev, dlA_prev = eq.FA, dlA
             dlB = new_dlB
@@ -355,7 +367,7 @@ def simulate(scene: Scene, progress: bool = False, stop=None) -> Result:
                 stability = eq.stability
             else:
                 stability = stability_margin(eq.q, eq.l, rod, eq.xref, eq.tprev, *eq.mu)
-            regions = find_regions(eq.x, eq.y, eq.normal, eq.wall, eq.slip, rod.h, rod.mu,
+            regions = find_regions(eq.xcon, eq.y, eq.normal, eq.wall, eq.slip, rod.h, rod.mu,
                                    scene.contact.line_length, scene.contact.gap_tol)
             seg = np.hypot(np.diff(eq.x), np.diff(eq.y))
             rows.append({

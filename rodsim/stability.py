@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from .kernels.forces import generalized_forces, work_arrays
+from .kernels.forces import extremum_weight, generalized_forces, work_arrays
 from .kernels.mass import assemble_banded
 from .kernels.params import RodParams
 
@@ -25,7 +25,7 @@ def _forces(q, l, p: RodParams, xref, tprev):
     work = work_arrays(n)
     Q = np.empty(n + 1)
     generalized_forces(q, l, p, xref, tprev, *work, Q)
-    return Q, work[1], work[6]
+    return Q, work[8], work[6]
 
 
 def stability_margin(q, l, p: RodParams, xref, tprev, mu_x: float, mu_y: float, mode: bool = False):
@@ -43,7 +43,7 @@ def _margin(q, l, p, xref, tprev, mu_x, mu_y, mode):
     n = p.n
     ds = l / n
     dof = n if p.rigid_rot else n + 1
-    _, y, normal = _forces(q, l, p, xref, tprev)
+    _, ycon, normal = _forces(q, l, p, xref, tprev)
     H = np.empty((dof, dof))
     for i in range(dof):
         dq = np.zeros(n + 1)
@@ -53,9 +53,9 @@ def _margin(q, l, p, xref, tprev, mu_x, mu_y, mode):
     H[np.arange(n), np.arange(n)] -= ds * (mu_x * np.cos(q[:n]) + mu_y * np.sin(q[:n]))
     # mass: C^T A C with A pentadiagonal in the node heights (kernels.mass)
     b0, b1, b2 = np.empty(n + 1), np.empty(n + 1), np.empty(n + 1)
-    near = (np.abs(y) > p.h * 0.99).astype(float)
+    near = np.array([extremum_weight(q, j, n) if j > 0 and abs(ycon[j]) > p.h * 0.99 else 0.0 for j in range(n + 1)])
     dh = ds * np.maximum(np.cos(q[:n]), 0.2)
-    assemble_banded(n, dh, p.rigid_rot, p.beta, p.rigid_y, p.alpha, near, p.k_wall, b0, b1, b2)
+    assemble_banded(n, ds, dh, q, p.rigid_rot, p.beta, p.rigid_y, p.alpha, near, p.k_wall, b0, b1, b2)
     A = np.diag(b0) + np.diag(b1[:n], 1) + np.diag(b1[:n], -1) + np.diag(b2[:n - 1], 2) + np.diag(b2[:n - 1], -2)
     C = np.zeros((n + 1, n + 1))
     C[:n, :n] = np.tril(np.ones((n, n))) * dh[None, :]

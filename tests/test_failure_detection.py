@@ -9,8 +9,9 @@ tests/test_core.py). The full map, with every method and many parameter values, 
 benchmarks/stability_map.py (media/stability.png); these are its failure kinds on small scenes.
 
 Every test runs every method of rodsim.kernels.params.METHODS, so a method added later is covered.
-Known defects are ``xfail(strict=True)`` (KNOWN_SILENT below, with reproducers): a fix makes them pass,
-which fails the suite until the marker is removed.
+The five cells the nodal contact once made silent (a contact trapped at a node: kinetic or viscous damping
+or a coarse load step ending on the neighbouring equilibrium) pass since contact is taken at the rod's
+fillet extrema (forces.walls): the contact point rolls continuously and there is no neighbouring state.
 """
 import math
 
@@ -54,12 +55,15 @@ def off_centre(**changes):
     return scene.with_(**changes)
 
 
-def reference(scene, tol=1e-9, refine=1):
+def reference(scene, tol=1e-9, refine=1, residual_cap=None):
     """FIRE at a quarter of its default step (``refine`` x finer load steps, compared at the scene's):
-    (F_A at the scene's load steps, the steps with a jump, the run)."""
+    (F_A at the scene's load steps, the steps with a jump, the run). ``residual_cap``: a step may stop
+    unconverged (at FIRE's iteration limit) with a residual below the cap, EI/L^2."""
     fine = scene.with_(**{"solver.method": "fire", "solver.dt": 0.25 * DEFAULT_DT["fire"], "solver.tol": tol,
-                          "solver.damping": 0.0, "loading.steps": refine * scene.loading.steps})
+                          "solver.damping": 0.0, "loading.steps": refine * scene.loading.steps,
+                          "solver.allow_unconverged": residual_cap is not None})
     r = rodsim.simulate(fine)
+    assert residual_cap is None or np.max(r.history["residual"]) < residual_cap
     rows = np.arange(refine - 1, len(r.history["FA"]), refine)
     jumps = {(j["step"] - 1) // refine + 1 for j in r.solver_stats["jumps"]}
     return r.history["FA"][rows], jumps, r
@@ -96,26 +100,6 @@ def assert_not_silent(out, ref_FA, ref_jumps=(), *_):
         return
     silent = unflagged_deviations(out, ref_FA, ref_jumps)
     assert not silent, f"silently wrong ({out.scene.solver.method}): " + "; ".join(silent)
-
-
-# Known silently wrong cells (benchmarks/stability_map.py; reported in issue 5). A stable equilibrium
-# next to the one the quasi-static path continues on (the contact held at the neighbouring node, or a
-# flattened contact), reached without any flag: no node moves by the jump threshold of h/4.
-KNOWN_SILENT = {
-    ("friction", "kinetic"): "kinetic damping at walls.stick_stiffness = 1e10 ends load steps 52-53 with the "
-                             "contact one node over (nodes 49-50, not 50-51): F_A 0.15% low, wall work +1.4%, no flag",
-    ("return", "kinetic"): "unloading from one off-centre contact, kinetic damping keeps the contact one node "
-                           "further in at 3.2 h^2 (F_A 120.83, continuation 116.76) and 3.0 h^2 (134.85 vs 125.62): no flag",
-    ("return", "viscous"): "as kinetic damping: the contact one node further in at 3.2 and 3.0 h^2 on unloading, no flag",
-    ("line", "fire"): "FIRE at N = 51 lands on a stable symmetric line contact at 3.2 h^2 (F_A 173.48, "
-                      "continuation: point contact 153.11) without a flag, and leaves it at the next step (flagged)",
-    ("line", "viscous"): "as FIRE: symmetric line contact at 3.2 h^2 (F_A 173.48 against 153.11), no flag",
-}
-
-
-def methods_for(case):
-    return [pytest.param(m, marks=pytest.mark.xfail(strict=True, reason=KNOWN_SILENT[(case, m)]))
-            if (case, m) in KNOWN_SILENT else m for m in METHODS]
 
 
 @pytest.fixture(scope="module")
@@ -167,7 +151,9 @@ def test_fixed_damping_changes_nothing_or_is_reported(method, damping, frictionl
 # --- too sharp a friction regularization ------------------------------------------------------------
 @pytest.fixture(scope="module")
 def friction_refs():
-    return {k: reference(friction(**{"walls.stick_stiffness": k}), tol=1e-8) for k in (1e9, 1e10)}
+    # at 1e10 (1000 x the wall penalty) the reference itself ends the turn-around step (57) at a residual
+    # of 1.9e-8 (tolerance 1e-8): F_A 134.8636 against 134.8644 at 1e9, far inside the 0.1% compared
+    return {k: reference(friction(**{"walls.stick_stiffness": k}), tol=1e-8, residual_cap=5e-8) for k in (1e9, 1e10)}
 
 
 @pytest.mark.parametrize("method", METHODS)
@@ -183,7 +169,7 @@ def test_stick_slip_chatter_is_reported(method, friction_refs):
         assert got["wall_work"] == pytest.approx(ref["wall_work"], rel=1e-2)
 
 
-@pytest.mark.parametrize("method", methods_for("friction"))
+@pytest.mark.parametrize("method", METHODS)
 def test_sharp_friction_regularization_is_not_silent(method, friction_refs):
     """walls.stick_stiffness = 1e10 (sharper than the penalty by 1000)."""
     out = solve(friction(**{"solver.method": method, "walls.stick_stiffness": 1e10}))
@@ -220,7 +206,7 @@ def test_snap_through_is_flagged_as_a_jump(method):
     assert jump["FA_after"] < jump["FA_before"]
 
 
-@pytest.mark.parametrize("method", methods_for("return"))
+@pytest.mark.parametrize("method", METHODS)
 def test_return_from_the_off_centre_branch_is_not_silent(method, off_centre_ref):
     """Unloading from the off-centre contact back to the symmetric branch: every load step is the
     quasi-static continuation (reference at 2x finer load steps) or flagged."""
@@ -237,7 +223,7 @@ def coarse_ref():
     return reference(coarse_end_of_point_contact(), refine=2)
 
 
-@pytest.mark.parametrize("method", methods_for("line"))
+@pytest.mark.parametrize("method", METHODS)
 def test_end_of_point_contact_on_a_coarse_mesh_is_not_silent(method, coarse_ref):
     """N = 51, fed to 3.4 h^2 in 17 steps, stability on: the symmetric point contact holds (stability
     > 0) through 3.4 h^2; a converged symmetric line contact (F_A 13% higher) exists beside it at

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from rodsim.kernels.forces import generalized_forces, work_arrays
+from rodsim.kernels.forces import extremum_weight, generalized_forces, work_arrays
 from rodsim.kernels.mass import apply_inverse, assemble_banded, diagonal_mass, factor_banded
 from rodsim.kernels.params import RodParams
 
@@ -55,38 +55,48 @@ def test_bending_of_a_circular_arc():
     assert np.max(np.abs(Q[:N - 1])) < 1e-10 < abs(Q[N - 1])  # the clamp (theta_B = 0) does not
 
 
-def _dense_mass(p, l, near):
+def _dense_mass(p, l, near, q=None):
     n = p.n
     ds = l / n
+    q = np.zeros(n + 1) if q is None else q
+    dh = ds * np.cos(q[:n])
     b0, b1, b2 = np.empty(n + 1), np.empty(n + 1), np.empty(n + 1)
-    assemble_banded(n, np.full(n, ds), p.rigid_rot, p.beta, p.rigid_y, p.alpha, near, p.k_wall, b0, b1, b2)
+    assemble_banded(n, ds, dh, q, p.rigid_rot, p.beta, p.rigid_y, p.alpha, near, p.k_wall, b0, b1, b2)
     A = np.diag(b0) + np.diag(b1[:n], 1) + np.diag(b1[:n], -1) + np.diag(b2[:n - 1], 2) + np.diag(b2[:n - 1], -2)
     C = np.zeros((n + 1, n + 1))
-    C[:n, :n] = ds * np.tril(np.ones((n, n)))
+    C[:n, :n] = np.tril(np.ones((n, n))) * dh[None, :]
     C[n, n] = 1.0
-    return C.T @ A @ C, (b0, b1, b2)
+    return C.T @ A @ C, (b0, b1, b2), dh
+
+
+def _contact_heights(q, l, p):
+    arrays = work_arrays(p.n)
+    zeros = np.zeros(p.n + 1)
+    generalized_forces(q, l, p._replace(h=10.0), zeros, zeros, *arrays, np.empty(p.n + 1))
+    return arrays[8].copy()
 
 
 @pytest.mark.parametrize("rigid", [True, False])
 def test_banded_mass_is_the_linearized_stiffness_and_solves_exactly(rigid):
+    """At a wavy shape: M = bending Hessian + k_wall sum_j w_j c_j c_j^T (+ clamp springs), c_j the
+    gradient of the height of node j's contact point (the fillet extremum), and M^-1 is exact."""
     p = _params(rigid, alpha=30.0, beta=5.0)
     l = 1.0
-    near = np.zeros(N + 1)
-    near[[5, 6, 12]] = 1.0
-    M, (b0, b1, b2) = _dense_mass(p, l, near)
-    # the bending part equals the Hessian of the bending energy at q = 0 (plus the contact springs)
-    q0 = np.zeros(N + 1)
-    H = np.empty((N + 1, N + 1))
+    s = (np.arange(N) + 0.5) / N
+    q = np.append(0.3 * np.sin(6 * np.pi * s + 0.2), 0.0 if rigid else 0.05)
+    near = np.array([extremum_weight(q, j, N) if 0 < j < N else 0.0 for j in range(N + 1)])
+    assert np.sum(near > 0) >= 4, "the shape must have several extrema"
+    M, (b0, b1, b2), dh = _dense_mass(p, l, near, q)
     eps = 1e-6
+    H = np.empty((N + 1, N + 1))
+    G = np.empty((N + 1, N + 1))      # G[j, i] = d ycon_j / d q_i
     for i in range(N + 1):
         dq = np.zeros(N + 1)
         dq[i] = eps
-        H[:, i] = -(_energy_and_forces(q0 + dq, l, p._replace(h=10.0))[1] - _energy_and_forces(q0 - dq, l, p._replace(h=10.0))[1]) / (2 * eps)
-    ds = l / N
-    C = ds * np.tril(np.ones((N, N)))
-    contact = C.T @ np.diag(near[1:] * p.k_wall + (0 if rigid else np.r_[np.zeros(N - 1), p.alpha])) @ C
+        H[:, i] = -(_energy_and_forces(q + dq, l, p._replace(h=10.0))[1] - _energy_and_forces(q - dq, l, p._replace(h=10.0))[1]) / (2 * eps)
+        G[:, i] = (_contact_heights(q + dq, l, p) - _contact_heights(q - dq, l, p)) / (2 * eps)
     expected = H.copy()
-    expected[:N, :N] += contact - (0 if rigid else C.T @ np.diag(np.r_[np.zeros(N - 1), p.alpha]) @ C)
+    expected += p.k_wall * G.T @ np.diag(near) @ G
     if rigid:
         expected[N, N] = 1.0
     assert np.allclose(M, expected, rtol=1e-6, atol=1e-6 * np.abs(M).max())
@@ -94,7 +104,7 @@ def test_banded_mass_is_the_linearized_stiffness_and_solves_exactly(rigid):
     factor_banded(b0, b1, b2, d, l1, l2)
     v = np.random.default_rng(2).standard_normal(N + 1)
     out, w, u = np.empty(N + 1), np.empty(N + 1), np.empty(N + 1)
-    apply_inverse(N, np.full(N, ds), 0, d, l1, l2, np.empty(N + 1), v, out, w, u)
+    apply_inverse(N, dh, 0, d, l1, l2, np.empty(N + 1), v, out, w, u)
     assert np.allclose(M @ out, v, rtol=1e-8, atol=1e-8 * np.abs(v).max())
 
 
@@ -103,7 +113,7 @@ def test_diagonal_mass_bounds_the_spectrum():
     p = _params(False, alpha=30.0, beta=5.0)
     near = np.zeros(N + 1)
     near[[5, 6, 12]] = 1.0
-    M, _ = _dense_mass(p, 1.0, near)
+    M, _, _ = _dense_mass(p, 1.0, near)
     minv = np.empty(N + 1)
     diagonal_mass(N, 1.0 / N, p.rigid_rot, p.beta, p.rigid_y, p.alpha, near, p.k_wall, minv)
     ev = np.linalg.eigvals(np.diag(np.sqrt(minv)) @ M @ np.diag(np.sqrt(minv)))

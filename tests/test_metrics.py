@@ -71,20 +71,14 @@ def test_history_dict_and_flatten(protrusion):
     assert all(v is None or isinstance(v, (int, float, str, bool)) for v in row.values())
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "known: at 56 steps the work_A column misses the friction work by 5.2% (W = 0.002050 vs wall_work "
-    "0.002158 EI/L); 88% of it is the turn-around step, where the contact rolls while the friction "
-    "reverses and F_A drops from the loading to the unloading branch inside one step, which the "
-    "trapezoidal rule of work_A does not resolve. wall_work is step-independent (0.00215 +- 0.3% from 50 "
-    "to 168 steps), work_A converges to it (-7.2% at 50, -2.2% at 70, -0.28% at 84, -0.21% at 168 steps)"))
-def test_energy_balance_with_wall_friction_56_steps():
-    m = compute(_friction_run(56))
-    assert abs(m["energy_imbalance_rel"]) < 0.02
-
-
-def test_energy_balance_with_wall_friction():
-    """The same cycle with load steps fine enough to resolve the turn-around (84 steps)."""
-    m = compute(_friction_run(84))
+@pytest.mark.parametrize("steps", [56, 84])
+def test_energy_balance_with_wall_friction(steps):
+    """Work at A = stored energy + wall friction work over a load-unload cycle with mu1 = 0.2. The
+    per-step imbalances of loading and unloading cancel; what is left is the trapezoidal rule of work_A
+    across the turn-around (the rolling step and the first sliding step after it), where F_A drops
+    from the loading to the unloading branch: measured -2.1% (50 steps), -0.35% (56), -1.5% (70),
+    -1.7% (84), -0.10% (168) of the wall work."""
+    m = compute(_friction_run(steps))
     assert m["wall_work"] > 0 and m["clamp_work"] == 0.0
     assert m["energy_change"] == pytest.approx(0.0, abs=1e-12)   # back to the straight rod
     assert m["loop_area"] == pytest.approx(m["work_A"], rel=1e-9)

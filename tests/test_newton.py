@@ -27,22 +27,23 @@ def _forces(q, l, p, xref, tprev):
 
 @pytest.mark.parametrize("mu, rigid", [(0.0, True), (0.3, True), (0.3, False)])
 def test_stiffness_is_the_derivative_of_the_forces(mu, rigid):
-    """K = -dQ/dq against central differences, on a shape pressed into the wall, with stuck and
-    slipping wall nodes (friction) and the clamp springs (elastic clamp)."""
+    """K = -dQ/dq against central differences, on a wavy shape pressed into both walls: contacts at
+    fillet extrema, dips between touching tops, stuck and slipping wall nodes (friction) and the
+    clamp springs (elastic clamp)."""
     rng = np.random.default_rng(1)
-    p = RodParams(N, 0.05, 1e5, 3e4, mu, 50.0, 7.0, rigid, rigid, 1.0)
+    p = RodParams(N, 0.008, 1e5, 3e4, mu, 50.0, 7.0, rigid, rigid, 1.0)
     l = 1.01
-    q = np.append(0.3 * np.sin(2 * np.pi * (np.arange(N) + 0.5) / N), 0.0 if rigid else 0.05)
+    s = (np.arange(N) + 0.5) / N
+    q = np.append(0.3 * np.sin(10 * np.pi * s) + 0.2 * np.sin(40 * np.pi * s + 0.3), 0.0 if rigid else 0.05)
     xref = np.linspace(0.0, l, N + 1) + rng.normal(0.0, 1e-3, N + 1)
     tprev = rng.normal(0.0, 0.05, N + 1)
     Q, work = _forces(q, l, p, xref, tprev)
-    normal, slip = work[6], work[9]
-    assert np.sum(normal > 0) >= 5
+    x, y, sn, cs, fx, fy, normal, wall, ycon, tfric, slip = work
+    assert np.sum(normal > 0) >= 5 and np.sum(normal < 0) >= 2, "contacts and dips"
     if mu > 0:
         assert 0 < np.sum(slip) < np.sum(normal > 0), "the shape must have stuck and slipping nodes"
     K = np.empty((N + 1, N + 1))
-    x, y, sn, cs, fx, fy, _, wall, tfric, _ = work
-    stiffness(l, p, normal > 0, sn, cs, fx, fy, wall, tfric, slip, K)
+    stiffness(q, l, p, normal != 0, x, xref, sn, cs, fx, fy, wall, ycon, tfric, slip, K)
     dof = N if rigid else N + 1
     fd = np.empty((dof, dof))
     eps = 1e-7

@@ -47,38 +47,205 @@ def clamp_rotation(q, n, beta, rigid_rot, Q):
 
 
 @njit(cache=True)
-def walls(x, y, n, h, k_wall, k_stick, mu, xref, tprev, fx, fy, normal, wall, tfric, slip):
-    """Penalty wall contact with a return-mapped Coulomb stick spring, at nodes 1..n.
+def fillet_offset(a, b, ds):
+    """Height of the extremum of the fillet at a node, relative to the node (L), and its derivatives.
 
-    Normal: ``N_j = k_wall (|y_j| - h)`` when positive, pushing the node back into the channel.
-    Tangential (x): trial force ``tprev_j - k_stick (x_j - xref_j)`` where ``xref_j`` is where the
-    material point now at node j was at the end of the previous load step; it is clipped to
-    ``|T| <= mu N_j`` (return mapping; ``slip_j`` marks a clipped node). The history thus advances
-    with load steps only, never with pseudo-time. Returns the penalty energy.
+    The fillet is the circular arc tangent to the two segments (angles ``a`` before, ``b`` after the
+    node) at their midpoints: the chain of fillets is the C1 curve of piecewise constant curvature
+    ``(b - a)/ds`` the discrete rod stands for (its bending energy is the hinges' energy). Where the
+    tangent changes sign across the node the arc has an extremum (a top for a >= 0 >= b, a bottom for
+    a <= 0 <= b) at height ``y_node + g``, ``g = ds sin(a/2) sin(b/2) / sin((a - b)/2)``, and at
+    ``x_node + ds/2 sin((a + b)/2) / sin((a - b)/2)``. Returns ``(g, dg/da, dg/db)``.
+    """
+    c = 0.5 * (a - b)
+    sc = np.sin(c)
+    if sc == 0.0:
+        return 0.0, 0.0, 0.0
+    sa = np.sin(0.5 * a)
+    sb = np.sin(0.5 * b)
+    s2 = sc * sc
+    return ds * sa * sb / sc, -0.5 * ds * sb * sb / s2, 0.5 * ds * sa * sa / s2
+
+
+@njit(cache=True)
+def fillet_curvature(a, b, ds):
+    """Second derivatives ``(g_aa, g_ab, g_bb)`` of the fillet offset g(a, b) of :func:`fillet_offset`."""
+    c = 0.5 * (a - b)
+    sc = np.sin(c)
+    if sc == 0.0:
+        return 0.0, 0.0, 0.0
+    cc = np.cos(c)
+    sa = np.sin(0.5 * a)
+    sb = np.sin(0.5 * b)
+    s3 = sc * sc * sc
+    gaa = 0.5 * ds * sb * sb * cc / s3
+    gbb = 0.5 * ds * sa * sa * cc / s3
+    gab = -0.5 * ds * sb * (np.cos(0.5 * b) * sc + sb * cc) / s3
+    return gaa, gab, gbb
+
+
+@njit(cache=True)
+def fillet_x(a, b, ds):
+    """x of the fillet extremum at a node relative to the node (L), ``X = ds/2 sin((a + b)/2) /
+    sin((a - b)/2)``, and its derivatives: returns ``(X, dX/da, dX/db)``; see :func:`fillet_offset`."""
+    sc = np.sin(0.5 * (a - b))
+    if sc == 0.0:
+        return 0.0, 0.0, 0.0
+    s2 = sc * sc
+    return 0.5 * ds * np.sin(0.5 * (a + b)) / sc, -0.25 * ds * np.sin(b) / s2, 0.25 * ds * np.sin(a) / s2
+
+
+@njit(cache=True)
+def fillet_x_curvature(a, b, ds):
+    """Second derivatives ``(X_aa, X_ab, X_bb)`` of the fillet extremum's x offset of :func:`fillet_x`."""
+    c = 0.5 * (a - b)
+    sc = np.sin(c)
+    if sc == 0.0:
+        return 0.0, 0.0, 0.0
+    cc = np.cos(c)
+    s2 = sc * sc
+    s3 = s2 * sc
+    return (0.25 * ds * np.sin(b) * cc / s3, -0.25 * ds * (np.cos(b) / s2 + np.sin(b) * cc / s3),
+            0.25 * ds * np.sin(a) * cc / s3)
+
+
+@njit(cache=True)
+def contact_material(q, j, n, ds):
+    """Where the material at the contact of node j lies between nodes: ``(m, lam, dlam_a, dlam_b)``.
+
+    The contact point (the fillet extremum) is ``lam = |X| / ds`` (<= 1/2) of the way from node j to
+    its neighbour m on the side of X; dlam_a, dlam_b the derivatives with respect to q_{j-1}, q_j.
+    At the clamp node n, m = n and lam = 0."""
+    if j == n:
+        return n, 0.0, 0.0, 0.0
+    X, Xa, Xb = fillet_x(q[j - 1], q[j], ds)
+    sign = 1.0 if X >= 0.0 else -1.0
+    m = j + 1 if X >= 0.0 else j - 1
+    return m, sign * X / ds, sign * Xa / ds, sign * Xb / ds
+
+
+@njit(cache=True)
+def extremum_weight(q, j, n):
+    """Weight of node j as an extremum of the fillet curve: 1 where the segment angles q_{j-1}, q_j
+    change sign, 1/2 where exactly one of them is zero, 0 elsewhere; the clamp node n counts 1."""
+    if j == n:
+        return 1.0
+    a = q[j - 1]
+    b = q[j]
+    if a * b > 0.0 or (a == 0.0 and b == 0.0):
+        return 0.0
+    return 0.5 if (a == 0.0 or b == 0.0) else 1.0
+
+
+@njit(cache=True)
+def contact_x(q, x, n, ds, xcon):
+    """Fill xcon (n+1, L) with the x of each node's contact point: the fillet extremum where there
+    is one (see :func:`walls`), the node itself elsewhere."""
+    for j in range(n + 1):
+        xcon[j] = x[j]
+        if 0 < j < n and extremum_weight(q, j, n) > 0.0:
+            xcon[j] += fillet_x(q[j - 1], q[j], ds)[0]
+
+
+STICK_WINDOW = 2   # nodes on either side of a contact whose carried friction it takes over
+
+
+@njit(cache=True)
+def stick_trial(q, j, n, ds, weight, x, k_stick, xref, tprev):
+    """Trial friction force of the stick spring of the contact at node j (weight w), EI/L^2, and the
+    slip ``u`` it is computed from; returns ``(trial, u, m, lam, dlam_a, dlam_b)``.
+
+    The friction force is carried by the contact, not by a material point: it starts from the
+    friction ``tprev`` the previous load step left within STICK_WINDOW nodes (a contact rolls along
+    the rod, its extremum moving from node to node) and changes by ``-k_stick u``, u the slip since
+    then of the material at the contact point, interpolated between node j and its neighbour m
+    (:func:`contact_material`; ``u_i = x_i - xref_i``), so that it is continuous as the contact
+    rolls past a node. Both are scaled by w: two nodes sharing a contact at weight 1/2 carry it once
+    (spring stiffness ``w k_stick``)."""
+    carried = 0.0
+    for i in range(max(1, j - STICK_WINDOW), min(n, j + STICK_WINDOW) + 1):
+        carried += tprev[i]
+    m, lam, la, lb = contact_material(q, j, n, ds)
+    u = (1.0 - lam) * (x[j] - xref[j]) + lam * (x[m] - xref[m])
+    return weight * (carried - k_stick * u), u, m, lam, la, lb
+
+
+@njit(cache=True)
+def _stick(q, j, n, ds, weight, nj, x, k_stick, mu, xref, tprev, fx, tfric, slip, Q):
+    """Return mapping of the stick spring at node j on the Coulomb cone ``|T| <= mu nj``; T acts on
+    the contact's material point: ``(1 - lam) T`` on node j, ``lam T`` on m, and ``T (u_m - u_j)``
+    times dlam on the angles (the point moves along the rod with them)."""
+    trial, u, m, lam, la, lb = stick_trial(q, j, n, ds, weight, x, k_stick, xref, tprev)
+    cap = mu * nj
+    if trial > cap:
+        t = cap
+        slip[j] = True
+    elif trial < -cap:
+        t = -cap
+        slip[j] = True
+    else:
+        t = trial
+    tfric[j] = t
+    fx[j] += (1.0 - lam) * t
+    fx[m] += lam * t
+    if j < n:
+        du = (x[m] - xref[m]) - (x[j] - xref[j])
+        Q[j - 1] += t * du * la
+        Q[j] += t * du * lb
+
+
+@njit(cache=True)
+def walls(q, x, y, n, ds, h, k_wall, k_stick, mu, xref, tprev, fx, fy, normal, wall, ycon, tfric, slip, Q):
+    """Penalty wall contact on the rod's smooth curve, with a return-mapped Coulomb stick spring.
+
+    The curve is the chain of fillets (:func:`fillet_offset`); its penetration into a wall is
+    measured at its extrema: node j, j = 1..n-1, has one where q_{j-1}, q_j change sign (weight 1/2
+    for each node beside an exactly level segment, so the energy stays continuous as an extremum
+    passes a segment midpoint); the clamp node n counts as one. An extremum toward a wall (a top for
+    y = +h, a bottom for y = -h) beyond it adds ``w k_wall pen^2 / 2``; one away from the wall but still
+    beyond it (a dip between two touching tops) subtracts as much. The energy is thus k_wall/4 times
+    the total variation of pen^2 along the curve: continuous when a contact splits in two, with
+    forces at a flat's ends and none inside (as the elastica's line contact). The contact point
+    moves continuously along the rod as it rolls, instead of hopping from node to node.
+    A force acts on its node (``fy``) and, through the fillet, on the two segment angles
+    (``N dg/da, N dg/db``). ``normal`` (> 0 for a contact, < 0 for a dip's correction), ``wall``
+    (+-1), ``ycon`` (the extremum's height; the node's height elsewhere).
+    Tangential (x, at the node of a contact): the stick spring of :func:`_stick`, ``xref_j`` where the
+    material point now at node j was at the end of the previous load step, clipped to ``|T| <= mu N_j``
+    (return mapping; ``slip_j`` marks a clipped node). The history thus advances with load steps only,
+    never with pseudo-time. Returns the penalty energy.
     """
     energy = 0.0
+    ycon[0] = y[0]
     for j in range(1, n + 1):
-        pen = abs(y[j]) - h
-        if pen > 0.0:
-            nj = k_wall * pen
-            side = 1 if y[j] > 0.0 else -1
-            fy[j] -= side * nj
-            normal[j] = nj
-            wall[j] = side
-            energy += 0.5 * k_wall * pen * pen
-            if mu > 0.0:
-                trial = tprev[j] - k_stick * (x[j] - xref[j])
-                cap = mu * nj
-                if trial > cap:
-                    t = cap
-                    slip[j] = True
-                elif trial < -cap:
-                    t = -cap
-                    slip[j] = True
-                else:
-                    t = trial
-                tfric[j] = t
-                fx[j] += t
+        ycon[j] = y[j]
+        weight = extremum_weight(q, j, n)
+        if weight == 0.0:
+            continue
+        ga = 0.0
+        gb = 0.0
+        if j < n:
+            top = 1 if q[j - 1] > q[j] else -1
+            g, ga, gb = fillet_offset(q[j - 1], q[j], ds)
+            ycon[j] = y[j] + g
+        else:
+            top = 1 if y[j] > 0.0 else -1
+        side = 1 if ycon[j] > 0.0 else -1
+        pen = side * ycon[j] - h
+        if not pen > 0.0:
+            continue
+        sign = 1.0 if top == side else -1.0       # toward the wall it touches, or a dip
+        nj = sign * weight * k_wall * pen
+        f = -side * nj
+        fy[j] += f
+        Q[j - 1] += f * ga
+        if j < n:
+            Q[j] += f * gb
+        normal[j] = nj
+        wall[j] = side
+        energy += 0.5 * sign * weight * k_wall * pen * pen
+        if mu > 0.0 and nj > 0.0:
+            _stick(q, j, n, ds, weight, nj, x, k_stick, mu, xref, tprev, fx, tfric, slip, Q)
     return energy
 
 
@@ -104,13 +271,15 @@ def nodal_to_generalized(n, ds, sn, cs, fx, fy, Q):
 
 @njit(cache=True)
 def work_arrays(n):
-    """The nodal work arrays generalized_forces fills: ``(x, y, sn, cs, fx, fy, normal, wall, tfric, slip)``."""
+    """The nodal work arrays generalized_forces fills:
+    ``(x, y, sn, cs, fx, fy, normal, wall, ycon, tfric, slip)``."""
     return (np.empty(n + 1), np.empty(n + 1), np.empty(n), np.empty(n), np.empty(n + 1), np.empty(n + 1),
-            np.empty(n + 1), np.empty(n + 1, dtype=np.int8), np.empty(n + 1), np.empty(n + 1, dtype=np.bool_))
+            np.empty(n + 1), np.empty(n + 1, dtype=np.int8), np.empty(n + 1), np.empty(n + 1),
+            np.empty(n + 1, dtype=np.bool_))
 
 
 @njit(cache=True)
-def generalized_forces(q, l, p, xref, tprev, x, y, sn, cs, fx, fy, normal, wall, tfric, slip, Q):
+def generalized_forces(q, l, p, xref, tprev, x, y, sn, cs, fx, fy, normal, wall, ycon, tfric, slip, Q):
     """All forces at configuration q and length l; fills the work arrays, returns the elastic energy.
 
     ``p`` is a RodParams. The returned energy is bending + clamp springs + wall penalty (friction is
@@ -127,7 +296,8 @@ def generalized_forces(q, l, p, xref, tprev, x, y, sn, cs, fx, fy, normal, wall,
         slip[j] = False
         Q[j] = 0.0
     node_positions(q, n, ds, x, y, sn, cs)
-    energy = walls(x, y, n, p.h, p.k_wall, p.k_stick, p.mu, xref, tprev, fx, fy, normal, wall, tfric, slip)
+    energy = walls(q, x, y, n, ds, p.h, p.k_wall, p.k_stick, p.mu, xref, tprev, fx, fy, normal, wall, ycon,
+                   tfric, slip, Q)
     energy += clamp_spring(y, n, p.alpha, p.rigid_y, fy)
     nodal_to_generalized(n, ds, sn, cs, fx, fy, Q)
     energy += bending(q, n, ds, p.rigid_rot, Q)

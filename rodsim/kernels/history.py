@@ -7,7 +7,7 @@ at the end of the previous step. Its position there is the stick anchor of the w
 import numpy as np
 from numba import njit
 
-from .forces import bending, generalized_forces, work_arrays
+from .forces import bending, contact_x, generalized_forces, work_arrays
 
 
 @njit(cache=True)
@@ -43,14 +43,19 @@ def material_reference(x_old, t_old, theta_b_old, n, l_old, l_new, feed_step, xr
 def equilibrium_state(q, l, p, xref, tprev):
     """Nodal state at configuration q: positions, contact and friction arrays, and energies.
 
-    Returns ``(x, y, normal, wall, tfric, slip, fy, e_bend, e_total)``: ``fy`` are the conservative
-    vertical nodal forces (walls, transverse clamp spring), ``e_bend`` the bending energy alone,
+    Returns ``(x, y, normal, wall, xcon, ycon, tfric, slip, fx, fy, e_bend, e_total)``: ``xcon, ycon``
+    the position of each node's contact point (see forces.walls), ``tfric`` the friction force of each
+    contact, ``fx`` the friction forces as they act on the nodes (a contact's shared with its neighbour,
+    see forces.stick_trial), ``fy`` the conservative vertical forces (walls, at the contact points;
+    transverse clamp spring), ``e_bend`` the bending energy alone,
     ``e_total`` bending + clamp springs + wall penalty.
     """
     n = p.n
-    x, y, sn, cs, fx, fy, normal, wall, tfric, slip = work_arrays(n)
+    x, y, sn, cs, fx, fy, normal, wall, ycon, tfric, slip = work_arrays(n)
     Q = np.empty(n + 1)
-    e_total = generalized_forces(q, l, p, xref, tprev, x, y, sn, cs, fx, fy, normal, wall, tfric, slip, Q)
+    e_total = generalized_forces(q, l, p, xref, tprev, x, y, sn, cs, fx, fy, normal, wall, ycon, tfric, slip, Q)
     scratch = np.zeros(n + 1)
     e_bend = bending(q, n, l / n, p.rigid_rot, scratch)
-    return x, y, normal, wall, tfric, slip, fy, e_bend, e_total
+    xcon = np.empty(n + 1)
+    contact_x(q, x, n, l / n, xcon)
+    return x, y, normal, wall, xcon, ycon, tfric, slip, fx, fy, e_bend, e_total

@@ -15,6 +15,8 @@ Band storage of a symmetric matrix: ``b0[k] = A[k,k]``, ``b1[k] = A[k,k+1]``, ``
 import numpy as np
 from numba import njit
 
+from .forces import contact_material, extremum_weight, fillet_offset
+
 
 @njit(cache=True)
 def _add_term(b0, b1, b2, c, idx, a, m):
@@ -32,11 +34,14 @@ def _add_term(b0, b1, b2, c, idx, a, m):
 
 
 @njit(cache=True)
-def assemble_banded(n, dh, rigid_rot, beta, rigid_y, alpha, in_contact, k_wall, b0, b1, b2):
-    """Assemble A (size n+1, z-variables) for the contact set: nodes with ``in_contact > 0``.
+def assemble_banded(n, ds, dh, q, rigid_rot, beta, rigid_y, alpha, in_contact, k_wall, b0, b1, b2):
+    """Assemble A (size n+1, z-variables) for the contact set: ``in_contact[j]`` the weight of the
+    contact at node j (see forces.walls), 0 for none; ds the segment length.
 
     ``dh[i] = ds cos(theta_i)`` is the rise of node i+1 per unit rotation of segment i, the
-    linearization of the heights at the current shape (``theta_i = (z_i - z_{i-1}) / dh_i``).
+    linearization of the heights at the current shape (``theta_i = (z_i - z_{i-1}) / dh_i``). A
+    contact at the fillet extremum of node j < n, at height ``y_j + g(q_{j-1}, q_j)``, adds
+    ``w k_wall c c^T`` with c its linearized gradient in the heights of nodes j-1, j, j+1.
     """
     for k in range(n + 1):
         b0[k] = 0.0
@@ -44,9 +49,6 @@ def assemble_banded(n, dh, rigid_rot, beta, rigid_y, alpha, in_contact, k_wall, 
         b1[k] = 0.0
     for k in range(n - 1):
         b2[k] = 0.0
-    ds = 0.0
-    for i in range(n):
-        ds = max(ds, dh[i])
     kb = 1.0 / ds
     idx = np.zeros(3, dtype=np.int64)
     a = np.zeros(3)
@@ -87,8 +89,24 @@ def assemble_banded(n, dh, rigid_rot, beta, rigid_y, alpha, in_contact, k_wall, 
     else:
         b0[n] += beta
     for j in range(1, n + 1):
-        if in_contact[j] > 0.0:
-            b0[j - 1] += k_wall
+        if not in_contact[j] > 0.0:
+            continue
+        if j == n:
+            b0[n - 1] += in_contact[j] * k_wall
+            continue
+        g, ga, gb = fillet_offset(q[j - 1], q[j], ds)
+        m = 0
+        if j >= 2:
+            idx[m] = j - 2
+            a[m] = -ga / dh[j - 1]
+            m += 1
+        idx[m] = j - 1
+        a[m] = 1.0 + ga / dh[j - 1] - gb / dh[j]
+        m += 1
+        idx[m] = j
+        a[m] = gb / dh[j]
+        m += 1
+        _add_term(b0, b1, b2, in_contact[j] * k_wall, idx, a, m)
     if not rigid_y:
         b0[n - 1] += alpha
 
@@ -213,17 +231,20 @@ STICK_RANK = 6  # stuck wall nodes whose tangential spring enters the mass (larg
 
 
 @njit(cache=True)
-def stick_springs(n, ds, sn, normal, slip, mu, k_stick, mass, dh, d, l1, l2, minv, U, W, s_inv, w, u):
+def stick_springs(n, ds, q, sn, normal, slip, mu, k_stick, mass, dh, d, l1, l2, minv, U, W, s_inv, w, u):
     """Add the stick springs of stuck wall nodes to the mass, as a low-rank update (Woodbury).
 
-    A stuck node j resists with ``k_stick`` along x_j, whose gradient is ``U_c = dx_j/dq``
-    (``-ds sin q_i`` for i < j): dense in angle space, hence kept apart from the band. Fills
-    ``W = M^-1 U^T`` and ``s_inv = (I / k_stick + U W^T)^-1``; returns the rank used.
+    A stuck contact at node j resists with ``w k_stick`` along the x of its material point, between
+    node j and its neighbour m (forces.stick_trial), whose gradient is
+    ``U_c = (1 - lam) dx_j/dq + lam dx_m/dq`` (``dx_j/dq_i = -ds sin q_i`` for i < j): dense in angle
+    space, hence kept apart from the band. Fills ``W = M^-1 U^T`` and
+    ``s_inv = (diag(1 / (w k_stick)) + U W^T)^-1``; returns the rank used.
     """
     if mu <= 0.0:
         return 0
     rank = 0
     taken = np.zeros(n + 1, dtype=np.bool_)
+    spring = np.zeros(STICK_RANK)
     for c in range(STICK_RANK):
         best = -1
         for j in range(1, n + 1):
@@ -232,8 +253,10 @@ def stick_springs(n, ds, sn, normal, slip, mu, k_stick, mass, dh, d, l1, l2, min
         if best < 0:
             break
         taken[best] = True
+        m, lam, _, _ = contact_material(q, best, n, ds)
         for i in range(n + 1):
-            U[c, i] = -ds * sn[i] if i < best else 0.0
+            U[c, i] = -ds * sn[i] * ((1.0 - lam if i < best else 0.0) + (lam if i < m else 0.0))
+        spring[c] = extremum_weight(q, best, n) * k_stick
         apply_inverse(n, dh, mass, d, l1, l2, minv, U[c], W[c], w, u)
         rank += 1
     if rank == 0:
@@ -244,7 +267,7 @@ def stick_springs(n, ds, sn, normal, slip, mu, k_stick, mass, dh, d, l1, l2, min
             t = 0.0
             for i in range(n + 1):
                 t += U[a_, i] * W[b_, i]
-            S[a_, b_] = t + (1.0 / k_stick if a_ == b_ else 0.0)
+            S[a_, b_] = t + (1.0 / spring[a_] if a_ == b_ else 0.0)
     inv = np.linalg.inv(S)
     for a_ in range(rank):
         for b_ in range(rank):

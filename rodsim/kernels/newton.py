@@ -24,7 +24,8 @@ Cost per iteration: one stiffness assembly, O(n^2), and a dense solve, O(n^3).
 import numpy as np
 from numba import njit
 
-from .forces import generalized_forces, nodal_to_generalized, work_arrays
+from .forces import (contact_material, extremum_weight, fillet_curvature, fillet_offset, fillet_x_curvature,
+                     generalized_forces, nodal_to_generalized, work_arrays)
 from .geometry import constraint_rows
 from .relax import (CONSTRAINT_FAILED, CONVERGED, DIVERGED, MAX_ITER, _least_squares_residual, _mirror,
                     _restore, _scale_to_length, _schur)
@@ -36,41 +37,44 @@ _ACTIVE_SET_ITERS = 20   # passes of the active-set loop of one Newton step
 _TOUCH = 1e-3            # a node closer to a wall than this fraction of h starts the loop in contact
 _DAMP_START = 1e-6       # first Levenberg-Marquardt damping tried when a full Newton step fails ...
 _DAMP_MAX = 1.0          # ... raised tenfold up to this before NO_DESCENT
+_FILLET_TRUST = 0.5      # see _fillet_trust
 _ARMIJO = 1e-4           # sufficient decrease of the residual for a step to be accepted
 
 
 @njit(cache=True)
-def stiffness(l, p, active, sn, cs, fx, fy, wall, tfric, slip, K):
+def _contact_sides(q, j, n, wall, ycon):
+    """(side, cw) of the contact at node j: the wall (+-1) and the signed weight of its penalty
+    (+w for a contact, -w for a dip between two contacts; see forces.walls)."""
+    side = wall[j] if wall[j] != 0 else (1 if ycon[j] > 0.0 else -1)
+    top = side if j == n else (1 if q[j - 1] > q[j] else -1)
+    w = extremum_weight(q, j, n)
+    return side, (w if top == side else -w)
+
+
+@njit(cache=True)
+def stiffness(q, l, p, active, x, xref, sn, cs, fx, fy, wall, ycon, tfric, slip, K):
     """Fill K (n+1 x n+1) with the tangent stiffness -dQ/dq, for the wall contacts ``active``.
 
     The work arrays must hold the state of a :func:`~rodsim.kernels.forces.generalized_forces` call
-    at the same q (``active`` = its penetrating nodes gives the exact tangent). Node j moves with the
-    angles q_i, i < j: d(x_j, y_j)/dq_i = ds (-sin q_i, cos q_i). Nodal force derivatives: an active
-    node has dfy/dy = -k_wall; a sticking one dfx/dx = -k_stick; a slipping one
-    dfx/dy = sign(T) mu k_wall sign(y) (T = +-mu N); the clamp node adds dfy/dy = -alpha.
-    Friction makes K non-symmetric.
+    at the same q (``active`` = its nodes with a wall force gives the exact tangent). Node j moves
+    with the angles q_i, i < j: d(x_j, y_j)/dq_i = ds (-sin q_i, cos q_i). A contact at node j acts at
+    the fillet extremum, height ``ycon_j = y_j + g(q_{j-1}, q_j)``: its penalty ``cw k_wall`` (cw the
+    signed weight) couples the gradient ``c = dy_j/dq + (g_a, g_b)`` as ``cw k_wall c c^T``, and its
+    force f adds ``-f d^2 g``. Friction acts on the contact's material point (forces.stick_trial):
+    see :func:`_friction_stiffness`. The clamp node adds dfy/dy = -alpha. Friction makes K
+    non-symmetric.
     """
     n = p.n
     ds = l / n
     kb = 1.0 / ds
-    sxx = np.zeros(n + 2)
-    sxy = np.zeros(n + 2)
     syy = np.zeros(n + 2)
     for j in range(n, 0, -1):
-        dxx = 0.0
-        dxy = 0.0
         dyy = 0.0
         if active[j]:
-            dyy -= p.k_wall
-            if p.mu > 0.0 and wall[j] != 0:
-                if slip[j]:
-                    dxy = (1.0 if tfric[j] > 0.0 else -1.0) * p.mu * p.k_wall * wall[j]
-                else:
-                    dxx = -p.k_stick
+            side, cw = _contact_sides(q, j, n, wall, ycon)
+            dyy -= cw * p.k_wall
         if j == n and not p.rigid_y:
             dyy -= p.alpha
-        sxx[j] = sxx[j + 1] + dxx
-        sxy[j] = sxy[j + 1] + dxy
         syy[j] = syy[j + 1] + dyy
     K[:, :] = 0.0
     cfx = 0.0
@@ -81,7 +85,15 @@ def stiffness(l, p, active, sn, cs, fx, fy, wall, tfric, slip, K):
         K[i, i] += ds * (sn[i] * cfy + cs[i] * cfx)
         for k in range(n):
             mm = max(i, k) + 1
-            K[i, k] -= ds * ds * (cs[i] * cs[k] * syy[mm] - sn[i] * (cs[k] * sxy[mm] - sn[k] * sxx[mm]))
+            K[i, k] -= ds * ds * cs[i] * cs[k] * syy[mm]
+    g = np.empty(n + 1)
+    c = np.empty(n + 1)
+    for j in range(1, n + 1):
+        if active[j]:
+            if j < n:    # the fillet's share of the contact
+                _fillet_stiffness(q, j, ds, p, cs, wall, ycon, K)
+            if p.mu > 0.0 and _contact_sides(q, j, n, wall, ycon)[1] > 0.0:
+                _friction_stiffness(q, j, ds, p, x, xref, sn, cs, wall, ycon, tfric, slip, g, c, K)
     # bending: E_b = kb q_0^2 + sum kb/2 (q_{i+1} - q_i)^2 + kb (theta_B - q_{n-1})^2
     K[0, 0] += 2.0 * kb
     for i in range(n - 1):
@@ -94,6 +106,86 @@ def stiffness(l, p, active, sn, cs, fx, fy, wall, tfric, slip, K):
         K[n, n] += 2.0 * kb + p.beta
         K[n - 1, n] -= 2.0 * kb
         K[n, n - 1] -= 2.0 * kb
+
+
+@njit(cache=True)
+def _fillet_stiffness(q, j, ds, p, cs, wall, ycon, K):
+    """Add the terms of the contact at node j < n that its fillet offset g(q_{j-1}, q_j) brings:
+    ``kk (dy g^T + g dy^T + g g^T) - f d^2 g`` (kk = cw k_wall, dy = dy_j/dq)."""
+    n = p.n
+    side, cw = _contact_sides(q, j, n, wall, ycon)
+    kk = cw * p.k_wall
+    a = q[j - 1]
+    b = q[j]
+    _, ga, gb = fillet_offset(a, b, ds)
+    gaa, gab, gbb = fillet_curvature(a, b, ds)
+    f = -side * kk * (side * ycon[j] - p.h)
+    for i in range(j):
+        t = kk * ds * cs[i]
+        K[i, j - 1] += t * ga
+        K[j - 1, i] += t * ga
+        K[i, j] += t * gb
+        K[j, i] += t * gb
+    K[j - 1, j - 1] += kk * ga * ga - f * gaa
+    K[j - 1, j] += kk * ga * gb - f * gab
+    K[j, j - 1] += kk * ga * gb - f * gab
+    K[j, j] += kk * gb * gb - f * gbb
+
+
+@njit(cache=True)
+def _friction_stiffness(q, j, ds, p, x, xref, sn, cs, wall, ycon, tfric, slip, g, c, K):
+    """Add the friction terms of the contact at node j. Its force T acts on the material point
+    ``u* = (1 - lam) u_j + lam u_m`` (forces.stick_trial) with gradient ``g = du*/dq``; so
+    ``K -= dT/dq g^T``-type terms: stuck, ``T = w (C - k_stick u*)`` gives ``w k_stick g g^T``;
+    slipping, ``T = +-mu N`` gives ``-+mu cw k_wall side g c^T`` (c the gradient of the contact height);
+    and ``-T dg/dq``: the moving point's ``-T (D lam^T + lam D^T + du d^2 lam)``, D = d(x_m - x_j)/dq
+    (the nodes' own curvature is the geometric term of the nodal forces)."""
+    n = p.n
+    m, lam, la, lb = contact_material(q, j, n, ds)
+    t = tfric[j]
+    du = (x[m] - xref[m]) - (x[j] - xref[j])
+    for i in range(n + 1):
+        g[i] = 0.0
+    for i in range(max(j, m)):
+        g[i] = -ds * sn[i] * ((1.0 - lam if i < j else 0.0) + (lam if i < m else 0.0))
+    if j < n:
+        g[j - 1] += du * la
+        g[j] += du * lb
+    side, cw = _contact_sides(q, j, n, wall, ycon)
+    if slip[j]:
+        for i in range(n + 1):
+            c[i] = 0.0
+        for i in range(j):
+            c[i] = ds * cs[i]
+        if j < n:
+            _, ga, gb = fillet_offset(q[j - 1], q[j], ds)
+            c[j - 1] += ga
+            c[j] += gb
+        coef = (1.0 if t > 0.0 else -1.0) * p.mu * cw * p.k_wall * side
+        for i in range(n + 1):
+            if g[i] != 0.0:
+                for k in range(n + 1):
+                    K[i, k] -= coef * g[i] * c[k]
+    else:
+        coef = extremum_weight(q, j, n) * p.k_stick
+        for i in range(n + 1):
+            if g[i] != 0.0:
+                for k in range(n + 1):
+                    K[i, k] += coef * g[i] * g[k]
+    if j < n and m != j:
+        # D = d(x_m - x_j)/dq: one angle, q_j (m = j + 1) or q_{j-1} (m = j - 1)
+        d_idx = j if m == j + 1 else j - 1
+        d_val = -ds * sn[j] if m == j + 1 else ds * sn[j - 1]
+        K[d_idx, j - 1] -= t * d_val * la
+        K[d_idx, j] -= t * d_val * lb
+        K[j - 1, d_idx] -= t * d_val * la
+        K[j, d_idx] -= t * d_val * lb
+        xaa, xab, xbb = fillet_x_curvature(q[j - 1], q[j], ds)
+        sign = 1.0 if m == j + 1 else -1.0
+        K[j - 1, j - 1] -= t * du * sign * xaa / ds
+        K[j - 1, j] -= t * du * sign * xab / ds
+        K[j, j - 1] -= t * du * sign * xab / ds
+        K[j, j] -= t * du * sign * xbb / ds
 
 
 @njit(cache=True)
@@ -156,38 +248,51 @@ def _kkt_step(n, ds, p, mirror, k, jac, K, Q, mu0, mu1, sn, cs, damping, dq):
 
 
 @njit(cache=True)
-def _contact_step(l, p, mirror, k, jac, K, Q, mu0, mu1, work, damping, dq):
+def _contact_step(q, l, p, mirror, k, jac, K, Q, mu0, mu1, work, xref, damping, dq):
     """The Newton step for the piecewise-linear model of the walls (an active-set loop).
 
-    The penalty is linearized with the set of nodes the step itself puts in contact: a node that
-    does not touch now but whose predicted height passes the wall gets the force
-    ``k_wall (|y| - h + dy)`` already in this step, one that touches now but is predicted to leave
-    gets none. Without it, a step from a shape touching at one node pushes its neighbours deep into
-    the wall and the damped steps crawl. Returns False if a KKT system is singular.
+    The penalty is linearized with the set of contacts the step itself makes or breaks: a fillet
+    extremum that does not touch now but whose predicted height passes the wall gets the force
+    ``cw k_wall (|ycon| - h + dycon)`` already in this step, one that touches now but is predicted to
+    leave gets none. Without it, a step from a shape touching at one node pushes its neighbours deep
+    into the wall and the damped steps crawl. Returns False if a KKT system is singular.
     """
-    x, y, sn, cs, fx, fy, normal, wall, tfric, slip = work
+    x, y, sn, cs, fx, fy, normal, wall, ycon, tfric, slip = work
     n = p.n
     ds = l / n
     active = np.empty(n + 1, dtype=np.bool_)
-    for j in range(n + 1):   # start from the nodes touching (to within a hair) the wall now
-        active[j] = j > 0 and abs(y[j]) - p.h > -_TOUCH * p.h
+    for j in range(n + 1):   # start from the extrema touching (to within a hair) a wall now
+        active[j] = j > 0 and extremum_weight(q, j, n) > 0.0 and abs(ycon[j]) - p.h > -_TOUCH * p.h
     q_mod = np.empty(n + 1)
     dfx = np.zeros(n + 1)
     dfy = np.zeros(n + 1)
     for _ in range(_ACTIVE_SET_ITERS):
-        stiffness(l, p, active, sn, cs, fx, fy, wall, tfric, slip, K)
+        stiffness(q, l, p, active, x, xref, sn, cs, fx, fy, wall, ycon, tfric, slip, K)
         for j in range(n + 1):
             q_mod[j] = Q[j]
             dfx[j] = 0.0
             dfy[j] = 0.0
         for j in range(1, n + 1):
-            pen = abs(y[j]) - p.h
-            side = 1.0 if y[j] > 0.0 else -1.0
-            if active[j] and not normal[j] > 0.0:
-                dfy[j] = -side * p.k_wall * pen
-            elif normal[j] > 0.0 and not active[j]:
-                dfy[j] = side * p.k_wall * pen
-                dfx[j] = -tfric[j]
+            if active[j] == (normal[j] != 0.0):
+                continue
+            side, cw = _contact_sides(q, j, n, wall, ycon)
+            if active[j]:    # the force of a contact the step makes, from its present (negative) gap
+                f = -side * cw * p.k_wall * (side * ycon[j] - p.h)
+            else:            # the forces of a contact the step breaks, taken away
+                f = side * normal[j]
+                if tfric[j] != 0.0:
+                    m, lam, la, lb = contact_material(q, j, n, ds)
+                    dfx[j] -= (1.0 - lam) * tfric[j]
+                    dfx[m] -= lam * tfric[j]
+                    if j < n:
+                        du = (x[m] - xref[m]) - (x[j] - xref[j])
+                        q_mod[j - 1] -= tfric[j] * du * la
+                        q_mod[j] -= tfric[j] * du * lb
+            dfy[j] = f
+            if j < n:
+                _, ga, gb = fillet_offset(q[j - 1], q[j], ds)
+                q_mod[j - 1] += f * ga
+                q_mod[j] += f * gb
         nodal_to_generalized(n, ds, sn, cs, dfx, dfy, q_mod)
         if not _kkt_step(n, ds, p, mirror, k, jac, K, q_mod, mu0, mu1, sn, cs, damping, dq):
             return False
@@ -195,14 +300,35 @@ def _contact_step(l, p, mirror, k, jac, K, Q, mu0, mu1, work, damping, dq):
         dy = 0.0
         for j in range(1, n + 1):
             dy += ds * cs[j - 1] * dq[j - 1]
-            side = 1.0 if y[j] > 0.0 else -1.0
-            hit = abs(y[j]) - p.h + side * dy > 0.0
+            if extremum_weight(q, j, n) == 0.0:
+                continue
+            dcon = dy
+            if j < n:
+                _, ga, gb = fillet_offset(q[j - 1], q[j], ds)
+                dcon += ga * dq[j - 1] + gb * dq[j]
+            side = 1.0 if ycon[j] > 0.0 else -1.0
+            hit = abs(ycon[j]) - p.h + side * dcon > 0.0
             if hit != active[j]:
                 active[j] = hit
                 changed = True
         if not changed:
             break
     return True
+
+
+@njit(cache=True)
+def _fillet_trust(q, n, normal, dq, floor):
+    """Largest step fraction that changes the two angles at each wall contact by at most
+    ``_FILLET_TRUST`` times their difference (at least ``floor``, rad): the fillet's extremum height
+    g(a, b) is homogeneous of degree one in the angles (curvature of order 1/|a - b|), so its quadratic
+    model holds only there; the floor lets a contact flatten and split."""
+    t = 1.0
+    for j in range(1, n):
+        if normal[j] != 0.0:
+            d = max(abs(dq[j - 1]), abs(dq[j]))
+            if d > 0.0:
+                t = min(t, _FILLET_TRUST * max(abs(q[j - 1] - q[j]), floor) / d)
+    return t
 
 
 @njit(cache=True)
@@ -230,10 +356,10 @@ def _residual(q, l, p, xref, tprev, work, Q, jac):
     """Generalized forces at q and the equilibrium residual after the best reaction.
 
     Returns ``(2-norm of Q - J^T mu, max-norm / ds, mu_x, mu_y, k)``."""
-    x, y, sn, cs, fx, fy, normal, wall, tfric, slip = work
+    x, y, sn, cs, fx, fy, normal, wall, ycon, tfric, slip = work
     n = p.n
     ds = l / n
-    generalized_forces(q, l, p, xref, tprev, x, y, sn, cs, fx, fy, normal, wall, tfric, slip, Q)
+    generalized_forces(q, l, p, xref, tprev, x, y, sn, cs, fx, fy, normal, wall, ycon, tfric, slip, Q)
     k = constraint_rows(n, ds, sn, cs, p.rigid_y, jac)
     res, mu0, mu1 = _least_squares_residual(k, jac, Q, n + 1, n, ds)
     norm = 0.0
@@ -295,13 +421,14 @@ def newton(q, l, p, r, xref, tprev):
         accepted = False
         damping = damp
         while not accepted and damping <= _DAMP_MAX:
-            if not _contact_step(l, p, r.mirror, k, jac, K, Q, mu0, mu1, work, damping, dq):
+            if not _contact_step(q, l, p, r.mirror, k, jac, K, Q, mu0, mu1, work, xref, damping, dq):
                 break
             n_eval += 1
             big = 0.0
             for i in range(n + 1):
                 big = max(big, abs(dq[i]))
             t = min(1.0, cap / big) if big > 0.0 else 1.0
+            t = min(t, _fillet_trust(q0, n, work[6], dq, r.max_step))
             for i in range(n + 1):
                 q[i] = q0[i] + t * dq[i]
             if _on_manifold(q, n, ds, p, r.mirror, jac, mj, s_inv, sn, cs):

@@ -11,7 +11,7 @@ Status codes returned: 0 converged, 1 iteration limit, 2 diverged (non-finite st
 import numpy as np
 from numba import njit
 
-from .forces import generalized_forces, work_arrays
+from .forces import extremum_weight, generalized_forces, work_arrays
 from .geometry import constraint_rows, end_point
 from .mass import (STICK_RANK, apply_inverse, assemble_banded, diagonal_mass, factor_banded, quadratic_form,
                    stick_correction, stick_springs)
@@ -174,7 +174,7 @@ def relax(q, l, p, r, xref, tprev):
     n = p.n
     m = n + 1
     ds = l / n
-    x, y, sn, cs, fx, fy, normal, wall, tfric, slip = work_arrays(n)
+    x, y, sn, cs, fx, fy, normal, wall, ycon, tfric, slip = work_arrays(n)
     wall_prev = np.full(n + 1, np.int8(9))
     near_wall = np.zeros(n + 1)
     Q = np.empty(m)
@@ -216,7 +216,7 @@ def relax(q, l, p, r, xref, tprev):
         _mirror(q, n)
     _scale_to_length(q, n, ds, p.L)
     for it in range(r.max_iter + 1):
-        generalized_forces(q, l, p, xref, tprev, x, y, sn, cs, fx, fy, normal, wall, tfric, slip, Q)
+        generalized_forces(q, l, p, xref, tprev, x, y, sn, cs, fx, fy, normal, wall, ycon, tfric, slip, Q)
         n_eval += 1
         finite = True
         for i in range(m):
@@ -228,19 +228,20 @@ def relax(q, l, p, r, xref, tprev):
         # a node does not switch between a soft and a stiff metric as it chatters on and off the wall
         changed = False
         for j in range(n + 1):
-            near = np.int8(1) if abs(y[j]) > p.h * (1.0 - _NEAR_WALL) else np.int8(0)
+            weight = extremum_weight(q, j, n) if j > 0 and abs(ycon[j]) > p.h * (1.0 - _NEAR_WALL) else 0.0
+            near = np.int8(weight * 2.0)
             if near != wall_prev[j]:
                 changed = True
                 wall_prev[j] = near
-            near_wall[j] = 1.0 if near else 0.0
+            near_wall[j] = weight
         for i in range(n):
             dh[i] = ds * max(cs[i], _MIN_COS)
         if r.mass == 0:  # the linearization follows the shape: refactor every iteration (O(n))
-            assemble_banded(n, dh, p.rigid_rot, p.beta, p.rigid_y, p.alpha, near_wall, p.k_wall, b0, b1, b2)
+            assemble_banded(n, ds, dh, q, p.rigid_rot, p.beta, p.rigid_y, p.alpha, near_wall, p.k_wall, b0, b1, b2)
             factor_banded(b0, b1, b2, d, l1, l2)
         elif changed:
                 diagonal_mass(n, ds, p.rigid_rot, p.beta, p.rigid_y, p.alpha, near_wall, p.k_wall, minv)
-        rank = stick_springs(n, ds, sn, normal, slip, p.mu, p.k_stick, r.mass, dh, d, l1, l2, minv,
+        rank = stick_springs(n, ds, q, sn, normal, slip, p.mu, p.k_stick, r.mass, dh, d, l1, l2, minv,
                              U_st, W_st, s_st, w, u)
         k = constraint_rows(n, ds, sn, cs, p.rigid_y, jac)
         for c in range(k):
