@@ -1,0 +1,198 @@
+"""The simulator against the elastica branches beyond the symmetric path (rodsim.theory.branches):
+rigid clamp, frictionless walls, h = 0.05, the default scenario's load cycle (5 h^2 in 100 steps
+and back), stability indicator off as in tests/conftest.scene (not imported: run together with
+tests/theory, whose conftest module shadows that name).
+
+(i) Mirror-restricted run (solver.symmetry = "mirror") past the point-to-line transition e_tr
+    against the half-span branch (a).
+(ii) Free run on its asymmetric part, loading and unloading, against the asymmetric branch (b) on
+    the side (x_c or 1 - x_c) the run took, read from its recorded contact forces; it must leave
+    the symmetric path just past e_tr and drop off (b) in the load step that contains its fold.
+
+The tolerances are the errors measured here (MEASURED, one place) times a margin (MARGIN); after a
+change to the simulator (the wall-contact model, say) re-measure with
+``python tests/test_validation_branches.py [N ...]`` and update MEASURED. N = 400 is behind the
+``slow`` marker.
+"""
+import functools
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import rodsim
+from rodsim.theory import elastica_curve
+from rodsim.theory import branches as br
+
+H = 0.05
+STEP = 0.05 * H**2  # load step of the default cycle
+ASYMMETRIC = 0.1  # history "asymmetry" (max |y - y mirrored| / h) above which a step is off the symmetric path
+KINK = STEP  # (a) is compared from e_tr + KINK on: see _half_span_errors
+FAR = 4.0 * H**2  # (a) far from the transition (its convergence order is fitted there)
+#: Measured max |F_A / F_A,theory - 1| (x_c: max |x_c - x_c,theory|) per segment count, this
+#: commit (nodal penalty wall contact, walls.stiffness 1e7, solver.tol 1e-7):
+#: half_span_FA over dlA >= e_tr + KINK, half_span_FA_far over dlA >= FAR, asymmetric_* over the
+#: free run's asymmetric steps (loading and unloading), after_drop_FA on the first step after it
+#: drops off (b) while unloading (symmetric point contact, against elastica_curve).
+MEASURED = {
+    "half_span_FA": {100: 1.315e-3, 200: 3.29e-4, 400: 3.89e-4},
+    "half_span_FA_far": {100: 1.315e-3, 200: 3.29e-4, 400: 8.14e-5},
+    "asymmetric_FA": {100: 3.89e-2, 200: 1.121e-2, 400: 2.41e-3},
+    "asymmetric_xc": {100: 6.40e-3, 200: 1.60e-3, 400: 3.81e-4},
+    "after_drop_FA": {100: 3.54e-3, 200: 8.9e-4, 400: 1.77e-4},
+}
+#: The runs are deterministic; the margin covers floating-point differences between platforms.
+#: Smooth discretization errors (second order: (a), the point contact after the drop): 25%.
+#: (b) is dominated by the contact trapped at a node (the run's contact lags the elastica's by
+#: up to about one node spacing, and |dF_A/dx_c| / F_A ~ 3.6 there), so a round-off change of
+#: the node it is trapped at can move the error by a sizeable fraction of itself: 50%.
+MARGIN = {"half_span_FA": 1.25, "half_span_FA_far": 1.25, "asymmetric_FA": 1.5, "asymmetric_xc": 1.5,
+          "after_drop_FA": 1.25}
+#: Observed orders (fit of log error against log 1/N): half_span_FA_far 1.999 (100-200), 2.00
+#: (100-400); asymmetric_FA 1.79 (100-200), 2.00 (100-400). Required: (a) comes from a second-order
+#: scheme, >= 1.5; (b) >= 1, the order of a node-trapping error (contact within ~1 node spacing).
+#: half_span_FA itself does not converge from N = 200 to 400: next to e_tr the contact is nearly
+#: flat (kappa_c ~ sqrt(dlA - e_tr)) and at N = 400 the neighbouring nodes come within the wall
+#: penalty's penetration (N / walls.stiffness ~ 3e-6) of the wall and share the contact force.
+MIN_ORDER = {"half_span_FA_far": 1.5, "asymmetric_FA": 1.0}
+FIRST_OFF_SYMMETRIC = 3 * STEP  # the free run leaves the symmetric path within this past e_tr (measured 2 steps at N = 100)
+
+
+def tolerance(key, n):
+    return MEASURED[key][n] * MARGIN[key]
+
+
+DEFAULT = Path(__file__).resolve().parents[1] / "scenarios" / "default.toml"
+
+
+@functools.lru_cache(maxsize=None)
+def _run(n, symmetry):
+    sc = rodsim.load_scenario(DEFAULT).with_(**{"rod.segments": n, "solver.symmetry": symmetry,
+                                                 "solver.stability": False})
+    assert sc.channel.h == H and sc.loading.feed == pytest.approx(5 * H**2) and sc.loading.steps == 100
+    return rodsim.simulate(sc)
+
+
+@functools.lru_cache(maxsize=None)
+def _branches():
+    return {1: br.AsymmetricBranch(H, 1), -1: br.AsymmetricBranch(H, -1)}, br.HalfSpanBranch(H)
+
+
+def _contacts(r):
+    """Contact abscissa (normal-force weighted mean of the contact nodes) and total normal force
+    per step; nan where there is no single contact region."""
+    N = r.shapes["normal_force"]
+    tot = N.sum(axis=1)
+    one = (r.history["n_regions"] == 1) & (tot > 0)
+    xc = np.where(one, (N * r.shapes["x"]).sum(axis=1) / np.where(tot > 0, tot, 1.0), np.nan)
+    return xc, np.where(one, tot, np.nan)
+
+
+def _theory(d, curve):
+    """A theory curve on the distinct feeds of d, mapped back onto d (unloading repeats loading)."""
+    u, inv = np.unique(d, return_inverse=True)
+    return curve(u), inv
+
+
+def _half_span_errors(n):
+    """Mirror run against (a) for dlA >= e_tr + KINK. Within one load step of e_tr the error
+    measures the shift of the discrete rod's own transition, not the branch: F_A changes slope
+    there from +106 to -1.3 (EI/L^2 per h^2), so a shift of the discrete e_tr by 0.003 h^2 alone
+    gives 0.2% (measured at 3.00 h^2: -2.3e-3, -2.5e-3, -1.2e-3 at N = 100, 200, 400). Steps the
+    run spends in line contact (N = 400: 3.05-3.10 h^2) are compared with the line contact."""
+    r = _run(n, "mirror")
+    d, fa, pat = r.history["dlA"], r.history["FA"], r.history["pattern"]
+    half = _branches()[1]
+    on = d >= half.e_tr + KINK
+    line = on & np.char.endswith(pat.astype(str), "_line")
+    a = on & ~line
+    th, inv = _theory(d[a], lambda u: br.half_span_curve(H, u))
+    err = np.abs(fa[a] / th.FA[inv] - 1)
+    out = {"half_span_FA": np.max(err), "half_span_FA_far": np.max(err[d[a] >= FAR]),
+           "half_span_steps": int(a.sum()), "line_steps": int(line.sum())}
+    if line.any():
+        out["line_FA"] = np.max(np.abs(fa[line] / elastica_curve(H, d[line]).FA - 1))
+    out["asymmetry"] = float(np.max(r.history["asymmetry"]))
+    return out
+
+
+def _asymmetric_errors(n):
+    """Free run on its asymmetric steps against (b) on the side it took."""
+    r = _run(n, "none")
+    h = r.history
+    d, fa = h["dlA"], h["FA"]
+    xc, N = _contacts(r)
+    off = h["asymmetry"] > ASYMMETRIC
+    assert np.all(np.isfinite(xc[off])), "an asymmetric step without a single contact region"
+    sides = np.unique(np.sign(xc[off] - 0.5))
+    assert sides.size == 1, f"the run changed sides: {sides}"
+    side = int(sides[0])
+    asym, half = _branches()
+    b = asym[side]
+    th, inv = _theory(d[off], lambda u: br.asymmetric_curve(H, u, side=side, branch=b))
+    err = fa[off] / th.FA[inv] - 1
+    dx = xc[off] - th.contact_x[inv, 0]
+    k = np.flatnonzero(off)
+    loading = k < d.size // 2
+    i_last = k[~loading][-1]  # last asymmetric step on unloading
+    return {"asymmetric_FA": np.max(np.abs(err)), "asymmetric_xc": np.max(np.abs(dx)),
+            "asymmetric_FA_load": np.max(np.abs(err[loading])), "asymmetric_FA_unload": np.max(np.abs(err[~loading])),
+            "asymmetric_N": np.max(np.abs(N[off] / th.contact_N[inv, 0] - 1)),
+            "side": side, "e_fold_h2": b.e_fold / H**2, "e_tr_h2": half.e_tr / H**2,
+            "first_off_h2": d[k[loading][0]] / H**2, "last_on_unloading_h2": d[i_last] / H**2,
+            "after_drop_h2": d[i_last + 1] / H**2,
+            "after_drop_asymmetry": h["asymmetry"][i_last + 1], "after_drop_pattern": h["pattern"][i_last + 1],
+            "after_drop_FA": abs(fa[i_last + 1] / elastica_curve(H, [d[i_last + 1]]).FA[0] - 1),
+            "steps": int(off.sum())}
+
+
+def measure(n):
+    return {**_half_span_errors(n), **_asymmetric_errors(n)}
+
+
+def _order(key, counts):
+    err = np.array([measure(n)[key] for n in counts])
+    return np.polyfit(np.log(1.0 / np.asarray(counts)), np.log(err), 1)[0]
+
+
+def _check(n):
+    m = measure(n)
+    print(f"N = {n}: " + ", ".join(f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}" for k, v in m.items()))
+    for key in MEASURED:
+        assert m[key] <= tolerance(key, n), f"{key} at N = {n}: {m[key]:.3e} > {tolerance(key, n):.3e}"
+    assert m["asymmetry"] < 1e-9  # the mirror restriction holds
+    assert m.get("line_FA", 0.0) < 1e-3  # where the mirror run is in line contact, it is on it
+    # the free run leaves the symmetric path once the point contact has ended ...
+    assert m["e_tr_h2"] < m["first_off_h2"] <= m["e_tr_h2"] + FIRST_OFF_SYMMETRIC / H**2
+    # ... and drops off the asymmetric branch in the unloading step that contains its fold
+    assert m["after_drop_h2"] < m["e_fold_h2"] <= m["last_on_unloading_h2"]
+    # onto the symmetric point contact (not the free rod)
+    assert m["after_drop_asymmetry"] < ASYMMETRIC and m["after_drop_pattern"] != "none"
+    return m
+
+
+@pytest.mark.parametrize("n", [100, 200])
+def test_branches_followed(n):
+    _check(n)
+
+
+def test_convergence_order():
+    for key in MIN_ORDER:
+        order = _order(key, [100, 200])
+        print(f"{key}: observed order {order:.2f} (N = 100, 200)")
+        assert order >= MIN_ORDER[key]
+
+
+@pytest.mark.slow
+def test_branches_followed_fine_mesh():
+    _check(400)
+    for key in MIN_ORDER:
+        order = _order(key, [100, 200, 400])
+        print(f"{key}: observed order {order:.2f} (N = 100, 200, 400)")
+        assert order >= MIN_ORDER[key]
+
+
+if __name__ == "__main__":  # re-measure: python tests/test_validation_branches.py [N ...]
+    for n in [int(a) for a in sys.argv[1:]] or [100, 200, 400]:
+        print(n, {k: (float(v) if isinstance(v, (float, np.floating)) else v) for k, v in measure(n).items()})
