@@ -2,7 +2,7 @@
 
 Directory contract (read by rodsim.render and other tools):
 ``history.csv`` one row per load step (columns: :data:`HISTORY_COLUMNS`), ``shapes.npz`` (``x``, ``y``,
-``normal_force``, ``wall``, ``slipping``: steps x nodes; ``theta_B``, ``B_slipping``: steps),
+``contact_x``, ``normal_force``, ``wall``, ``slipping``: steps x nodes; ``theta_B``, ``B_slipping``: steps),
 ``summary.json`` (``scenario`` as run, ``scene`` derived values, ``transitions``, ``metrics``
 (rodsim.metrics), ``timings``, ``solver``, ``status``), and ``curves.png`` when plotted.
 """

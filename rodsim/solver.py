@@ -281,7 +281,8 @@ def simulate(scene: Scene, progress: bool = False, stop=None) -> Result:
     q = np.zeros(n + 1)
     dlB = 0.0
     q_prev, l_prev = None, None
-    rows, shapes = [], {k: [] for k in ("x", "y", "normal_force", "wall", "slipping", "theta_B", "B_slipping")}
+    rows, shapes = [], {k: [] for k in ("x", "y", "contact_x", "normal_force", "wall", "slipping", "theta_B",
+                                            "B_slipping")}
     work_A = wall_work = clamp_work = 0.0
     FA_prev, dlA_prev = 0.0, 0.0
     total_iters = total_evals = total_relax = 0
@@ -382,7 +383,7 @@ def simulate(scene: Scene, progress: bool = False, stop=None) -> Result:
                 "stability": stability,
                 "n_regions": len(regions), "regions": ";".join(r.encode() for r in regions),
             })
-            for key, value in (("x", eq.x), ("y", eq.y), ("normal_force", eq.normal), ("wall", eq.wall),
+            for key, value in (("x", eq.x), ("y", eq.y), ("contact_x", eq.xcon), ("normal_force", eq.normal), ("wall", eq.wall),
                                ("slipping", eq.slip), ("theta_B", float(eq.q[n])), ("B_slipping", slipping)):
                 shapes[key].append(value)
             if bar is not None:

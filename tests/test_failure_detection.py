@@ -22,6 +22,7 @@ import rodsim
 from rodsim.kernels.params import METHODS
 from rodsim.metrics import compute as metrics
 from rodsim.scene import DEFAULT_DT
+from rodsim.theory.branches import asymmetric_curve
 
 H = 0.05
 RTOL, ATOL = 1e-3, 1e-6
@@ -233,12 +234,16 @@ def test_end_of_point_contact_on_a_coarse_mesh_is_not_silent(method, coarse_ref)
 
 def test_reference_is_the_continuation(off_centre_ref):
     """The off-centre reference is not one method's opinion: kinetic damping at a quarter step and 4x
-    finer load steps (0.05 h^2) gives the same curve, the contact one node out at 3.2 h^2 on unloading.
-    (At 0.1 h^2 load steps kinetic damping still keeps the contact one node further in, whatever its
-    pseudo-time step: the hop of test_return_from_the_off_centre_branch_is_not_silent.)"""
+    finer load steps (0.05 h^2) gives the same curve; and on unloading from one off-centre contact it is
+    the elastica's off-centre branch (rodsim.theory.branches), to 0.2% at N = 100 (measured 0.05-0.08%
+    from 3.5 down to 3.1 h^2)."""
     fire_FA = off_centre_ref[0]
     kin = rodsim.simulate(off_centre(**{"solver.method": "kinetic", "solver.dt": 0.25 * DEFAULT_DT["kinetic"],
                                         "solver.tol": 1e-9, "loading.steps": 72}))
     kin_FA = kin.history["FA"][3::4]
     assert np.all(np.abs(kin_FA - fire_FA) <= RTOL * np.abs(fire_FA) + ATOL)
-    assert math.isclose(fire_FA[19], 116.76, rel_tol=1e-3)   # 3.2 h^2 unloading (loading: 120.83)
+    run = off_centre_ref[2].history
+    rows = [i for i in range(len(run["FA"])) if i >= len(run["FA"]) // 2 and run["dlA"][i] >= 3.05 * H * H]
+    side = 1 if float(run["regions"][rows[0]].split(":")[1]) > 0.5 else -1
+    theory = asymmetric_curve(H, run["dlA"][rows], side=side)
+    assert np.all(np.abs(run["FA"][rows] / theory.FA - 1.0) < 2e-3), (run["FA"][rows], theory.FA)

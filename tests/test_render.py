@@ -59,7 +59,8 @@ def make_run(run_dir: Path, n_load: int = 50, segments: int = 60, h: float = 0.0
     loading = np.arange(2 * n_load) < n_load
     FBmax = 7.5 * 4 * np.pi ** 2
     x = np.linspace(0, 1, segments + 1)
-    rows, shapes = [], {k: [] for k in ("x", "y", "normal_force", "wall", "slipping", "theta_B", "B_slipping")}
+    rows, shapes = [], {k: [] for k in ("x", "y", "contact_x", "normal_force", "wall", "slipping", "theta_B",
+                                        "B_slipping")}
     dlB_now = 0.0
     for i, (a, up) in enumerate(zip(dlA, loading)):
         FA = _force(a, h) * (1.0 if up else 0.8)
@@ -94,7 +95,7 @@ def make_run(run_dir: Path, n_load: int = 50, segments: int = 60, h: float = 0.0
                          max_penetration=1e-6 * n_contact, residual=1e-9, iterations=40 + n_contact,
                          max_strain=h * 10, energy=0.5 * FA * a, wall_work=friction * a,
                          n_regions=int(n_contact > 0), regions=regions, min_eigenvalue=1.0))
-        for key, value in (("x", x), ("y", y), ("normal_force", normal), ("wall", wall),
+        for key, value in (("x", x), ("y", y), ("contact_x", x), ("normal_force", normal), ("wall", wall),
                            ("slipping", (wall != 0) & sliding), ("theta_B", theta_B), ("B_slipping", B_slip)):
             shapes[key].append(value)
     with open(run_dir / "history.csv", "w", newline="") as f:

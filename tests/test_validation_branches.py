@@ -31,31 +31,26 @@ ASYMMETRIC = 0.1  # history "asymmetry" (max |y - y mirrored| / h) above which a
 KINK = STEP  # (a) is compared from e_tr + KINK on: see _half_span_errors
 FAR = 4.0 * H**2  # (a) far from the transition (its convergence order is fitted there)
 #: Measured max |F_A / F_A,theory - 1| (x_c: max |x_c - x_c,theory|) per segment count, this
-#: commit (nodal penalty wall contact, walls.stiffness 1e7, solver.tol 1e-7):
+#: commit (wall contact at the rod's fillet extrema, walls.stiffness 1e7, solver.tol 1e-7):
 #: half_span_FA over dlA >= e_tr + KINK, half_span_FA_far over dlA >= FAR, asymmetric_* over the
 #: free run's asymmetric steps (loading and unloading), after_drop_FA on the first step after it
 #: drops off (b) while unloading (symmetric point contact, against elastica_curve).
+#: (With contact at the nodes, before: asymmetric_FA 3.9e-2, 1.1e-2, 2.4e-3 and asymmetric_xc
+#: 6.4e-3, 1.6e-3, 3.8e-4: the contact was trapped at a node.)
 MEASURED = {
-    "half_span_FA": {100: 1.315e-3, 200: 3.29e-4, 400: 3.89e-4},
-    "half_span_FA_far": {100: 1.315e-3, 200: 3.29e-4, 400: 8.14e-5},
-    "asymmetric_FA": {100: 3.89e-2, 200: 1.121e-2, 400: 2.41e-3},
-    "asymmetric_xc": {100: 6.40e-3, 200: 1.60e-3, 400: 3.81e-4},
-    "after_drop_FA": {100: 3.54e-3, 200: 8.9e-4, 400: 1.77e-4},
+    "half_span_FA": {100: 3.97e-3, 200: 1.001e-3, 400: 2.50e-4},
+    "half_span_FA_far": {100: 1.93e-3, 200: 4.82e-4, 400: 1.20e-4},
+    "asymmetric_FA": {100: 1.43e-3, 200: 1.97e-4, 400: 2.82e-4},
+    "asymmetric_xc": {100: 9.3e-4, 200: 1.92e-4, 400: 1.24e-4},
+    "after_drop_FA": {100: 3.05e-3, 200: 9.54e-4, 400: 4.45e-4},
 }
-#: The runs are deterministic; the margin covers floating-point differences between platforms.
-#: Smooth discretization errors (second order: (a), the point contact after the drop): 25%.
-#: (b) is dominated by the contact trapped at a node (the run's contact lags the elastica's by
-#: up to about one node spacing, and |dF_A/dx_c| / F_A ~ 3.6 there), so a round-off change of
-#: the node it is trapped at can move the error by a sizeable fraction of itself: 50%.
-MARGIN = {"half_span_FA": 1.25, "half_span_FA_far": 1.25, "asymmetric_FA": 1.5, "asymmetric_xc": 1.5,
-          "after_drop_FA": 1.25}
-#: Observed orders (fit of log error against log 1/N): half_span_FA_far 1.999 (100-200), 2.00
-#: (100-400); asymmetric_FA 1.79 (100-200), 2.00 (100-400). Required: (a) comes from a second-order
-#: scheme, >= 1.5; (b) >= 1, the order of a node-trapping error (contact within ~1 node spacing).
-#: half_span_FA itself does not converge from N = 200 to 400: next to e_tr the contact is nearly
-#: flat (kappa_c ~ sqrt(dlA - e_tr)) and at N = 400 the neighbouring nodes come within the wall
-#: penalty's penetration (N / walls.stiffness ~ 3e-6) of the wall and share the contact force.
-MIN_ORDER = {"half_span_FA_far": 1.5, "asymmetric_FA": 1.0}
+#: The runs are deterministic; the margin covers floating-point differences between platforms: 25%.
+MARGIN = {key: 1.25 for key in MEASURED}
+#: Observed orders (fit of log error against log 1/N): half_span_FA_far 2.00 (100-200, 100-400);
+#: asymmetric_FA 2.86 (100-200); at N = 400 it is at the wall penalty's floor (D / walls.stiffness
+#: ~ 2e-4, rodsim.accuracy), reached on unloading next to the fold, where F_A is steepest. Required:
+#: both come from a second-order scheme, >= 1.5.
+MIN_ORDER = {"half_span_FA_far": 1.5, "asymmetric_FA": 1.5}
 FIRST_OFF_SYMMETRIC = 3 * STEP  # the free run leaves the symmetric path within this past e_tr (measured 2 steps at N = 100)
 
 
@@ -80,12 +75,12 @@ def _branches():
 
 
 def _contacts(r):
-    """Contact abscissa (normal-force weighted mean of the contact nodes) and total normal force
+    """Contact abscissa (normal-force weighted mean of the contact points) and total normal force
     per step; nan where there is no single contact region."""
     N = r.shapes["normal_force"]
     tot = N.sum(axis=1)
     one = (r.history["n_regions"] == 1) & (tot > 0)
-    xc = np.where(one, (N * r.shapes["x"]).sum(axis=1) / np.where(tot > 0, tot, 1.0), np.nan)
+    xc = np.where(one, (N * r.shapes["contact_x"]).sum(axis=1) / np.where(tot > 0, tot, 1.0), np.nan)
     return xc, np.where(one, tot, np.nan)
 
 
@@ -187,9 +182,9 @@ def test_convergence_order():
 @pytest.mark.slow
 def test_branches_followed_fine_mesh():
     _check(400)
-    for key in MIN_ORDER:
-        order = _order(key, [100, 200, 400])
-        print(f"{key}: observed order {order:.2f} (N = 100, 200, 400)")
+    for key in MIN_ORDER:   # (b) at N = 400 is at the wall penalty's floor (see MIN_ORDER)
+        order = _order(key, [100, 200, 400] if key == "half_span_FA_far" else [100, 200])
+        print(f"{key}: observed order {order:.2f}")
         assert order >= MIN_ORDER[key]
 
 

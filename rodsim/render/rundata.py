@@ -18,7 +18,7 @@ STRING_COLUMNS = ("pattern", "B_state", "regions")
 #: history columns read as integers
 INT_COLUMNS = ("step", "iterations", "n_regions")
 #: arrays ``shapes.npz`` must hold, each with one row per load step
-SHAPE_ARRAYS = ("x", "y", "normal_force", "wall", "slipping", "theta_B", "B_slipping")
+SHAPE_ARRAYS = ("x", "y", "contact_x", "normal_force", "wall", "slipping", "theta_B", "B_slipping")
 
 
 @dataclass(frozen=True)
@@ -30,7 +30,8 @@ class RunData:
     history : dict of column name -> array (n_steps,), columns of ``history.csv`` by name;
         e.g. ``dlA``, ``dlB`` [L], ``FA``, ``PA``, ``FB`` [EI/L^2], ``pattern``, ``B_state`` (str).
     shapes : dict of array name -> array, from ``shapes.npz``: ``x``, ``y`` [L] and
-        ``normal_force`` [EI/L^2] (n_steps, N+1); ``wall`` int8 (+1 upper, -1 lower, 0 none),
+        ``normal_force`` [EI/L^2] (n_steps, N+1), ``contact_x`` [L] (n_steps, N+1: where node j's contact
+        force acts, the rod's fillet extremum, see kernels.forces.walls); ``wall`` int8 (+1 upper, -1 lower, 0 none),
         ``slipping`` bool (n_steps, N+1); ``theta_B`` [rad], ``B_slipping`` bool (n_steps,).
     scene : dict, ``summary.json``'s scene with numbers as float ("inf" -> inf), ``segments`` int.
     transitions : list of dict with keys ``step``, ``dlA``, ``FA``, ``from``, ``to``.
