@@ -25,7 +25,8 @@ import numpy as np
 from .accuracy import resolve as resolve_accuracy
 from .contact import find_regions, pattern_label, transitions
 from .errors import RelaxationError
-from .kernels.forces import extremum_weight, stick_trial
+from .kernels.fillet import extremum_weight
+from .kernels.forces import stick_trial
 from .kernels.history import equilibrium_state, material_reference
 from .kernels.params import MASSES, METHODS, RelaxParams, RodParams
 from .kernels.newton import NO_DESCENT, newton

@@ -13,7 +13,8 @@ from __future__ import annotations
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from .kernels.forces import extremum_weight, generalized_forces, work_arrays
+from .kernels.fillet import extremum_weight
+from .kernels.forces import generalized_forces, work_arrays
 from .kernels.mass import assemble_banded
 from .kernels.params import RodParams
 

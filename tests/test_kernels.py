@@ -2,7 +2,8 @@
 import numpy as np
 import pytest
 
-from rodsim.kernels.forces import extremum_weight, generalized_forces, work_arrays
+from rodsim.kernels.fillet import extremum_weight
+from rodsim.kernels.forces import generalized_forces, work_arrays
 from rodsim.kernels.mass import apply_inverse, assemble_banded, diagonal_mass, factor_banded
 from rodsim.kernels.params import RodParams
 

@@ -12,6 +12,7 @@ Bending (a discrete elastica, second-order accurate): hinge moments
 import numpy as np
 from numba import njit
 
+from .fillet import contact_material, extremum_weight, fillet_offset
 from .geometry import node_positions
 
 
@@ -46,107 +47,6 @@ def clamp_rotation(q, n, beta, rigid_rot, Q):
     return 0.5 * beta * q[n] * q[n]
 
 
-@njit(cache=True)
-def fillet_offset(a, b, ds):
-    """Height of the extremum of the fillet at a node, relative to the node (L), and its derivatives.
-
-    The fillet is the circular arc tangent to the two segments (angles ``a`` before, ``b`` after the
-    node) at their midpoints: the chain of fillets is the C1 curve of piecewise constant curvature
-    ``(b - a)/ds`` the discrete rod stands for (its bending energy is the hinges' energy). Where the
-    tangent changes sign across the node the arc has an extremum (a top for a >= 0 >= b, a bottom for
-    a <= 0 <= b) at height ``y_node + g``, ``g = ds sin(a/2) sin(b/2) / sin((a - b)/2)``, and at
-    ``x_node + ds/2 sin((a + b)/2) / sin((a - b)/2)``. Returns ``(g, dg/da, dg/db)``.
-    """
-    c = 0.5 * (a - b)
-    sc = np.sin(c)
-    if sc == 0.0:
-        return 0.0, 0.0, 0.0
-    sa = np.sin(0.5 * a)
-    sb = np.sin(0.5 * b)
-    s2 = sc * sc
-    return ds * sa * sb / sc, -0.5 * ds * sb * sb / s2, 0.5 * ds * sa * sa / s2
-
-
-@njit(cache=True)
-def fillet_curvature(a, b, ds):
-    """Second derivatives ``(g_aa, g_ab, g_bb)`` of the fillet offset g(a, b) of :func:`fillet_offset`."""
-    c = 0.5 * (a - b)
-    sc = np.sin(c)
-    if sc == 0.0:
-        return 0.0, 0.0, 0.0
-    cc = np.cos(c)
-    sa = np.sin(0.5 * a)
-    sb = np.sin(0.5 * b)
-    s3 = sc * sc * sc
-    gaa = 0.5 * ds * sb * sb * cc / s3
-    gbb = 0.5 * ds * sa * sa * cc / s3
-    gab = -0.5 * ds * sb * (np.cos(0.5 * b) * sc + sb * cc) / s3
-    return gaa, gab, gbb
-
-
-@njit(cache=True)
-def fillet_x(a, b, ds):
-    """x of the fillet extremum at a node relative to the node (L), ``X = ds/2 sin((a + b)/2) /
-    sin((a - b)/2)``, and its derivatives: returns ``(X, dX/da, dX/db)``; see :func:`fillet_offset`."""
-    sc = np.sin(0.5 * (a - b))
-    if sc == 0.0:
-        return 0.0, 0.0, 0.0
-    s2 = sc * sc
-    return 0.5 * ds * np.sin(0.5 * (a + b)) / sc, -0.25 * ds * np.sin(b) / s2, 0.25 * ds * np.sin(a) / s2
-
-
-@njit(cache=True)
-def fillet_x_curvature(a, b, ds):
-    """Second derivatives ``(X_aa, X_ab, X_bb)`` of the fillet extremum's x offset of :func:`fillet_x`."""
-    c = 0.5 * (a - b)
-    sc = np.sin(c)
-    if sc == 0.0:
-        return 0.0, 0.0, 0.0
-    cc = np.cos(c)
-    s2 = sc * sc
-    s3 = s2 * sc
-    return (0.25 * ds * np.sin(b) * cc / s3, -0.25 * ds * (np.cos(b) / s2 + np.sin(b) * cc / s3),
-            0.25 * ds * np.sin(a) * cc / s3)
-
-
-@njit(cache=True)
-def contact_material(q, j, n, ds):
-    """Where the material at the contact of node j lies between nodes: ``(m, lam, dlam_a, dlam_b)``.
-
-    The contact point (the fillet extremum) is ``lam = |X| / ds`` (<= 1/2) of the way from node j to
-    its neighbour m on the side of X; dlam_a, dlam_b the derivatives with respect to q_{j-1}, q_j.
-    At the clamp node n, m = n and lam = 0."""
-    if j == n:
-        return n, 0.0, 0.0, 0.0
-    X, Xa, Xb = fillet_x(q[j - 1], q[j], ds)
-    sign = 1.0 if X >= 0.0 else -1.0
-    m = j + 1 if X >= 0.0 else j - 1
-    return m, sign * X / ds, sign * Xa / ds, sign * Xb / ds
-
-
-@njit(cache=True)
-def extremum_weight(q, j, n):
-    """Weight of node j as an extremum of the fillet curve: 1 where the segment angles q_{j-1}, q_j
-    change sign, 1/2 where exactly one of them is zero, 0 elsewhere; the clamp node n counts 1."""
-    if j == n:
-        return 1.0
-    a = q[j - 1]
-    b = q[j]
-    if a * b > 0.0 or (a == 0.0 and b == 0.0):
-        return 0.0
-    return 0.5 if (a == 0.0 or b == 0.0) else 1.0
-
-
-@njit(cache=True)
-def contact_x(q, x, n, ds, xcon):
-    """Fill xcon (n+1, L) with the x of each node's contact point: the fillet extremum where there
-    is one (see :func:`walls`), the node itself elsewhere."""
-    for j in range(n + 1):
-        xcon[j] = x[j]
-        if 0 < j < n and extremum_weight(q, j, n) > 0.0:
-            xcon[j] += fillet_x(q[j - 1], q[j], ds)[0]
-
-
 STICK_WINDOW = 2   # nodes on either side of a contact whose carried friction it takes over
 
 
@@ -159,7 +59,7 @@ def stick_trial(q, j, n, ds, weight, x, k_stick, xref, tprev):
     friction ``tprev`` the previous load step left within STICK_WINDOW nodes (a contact rolls along
     the rod, its extremum moving from node to node) and changes by ``-k_stick u``, u the slip since
     then of the material at the contact point, interpolated between node j and its neighbour m
-    (:func:`contact_material`; ``u_i = x_i - xref_i``), so that it is continuous as the contact
+    (fillet.contact_material; ``u_i = x_i - xref_i``), so that it is continuous as the contact
     rolls past a node. Both are scaled by w: two nodes sharing a contact at weight 1/2 carry it once
     (spring stiffness ``w k_stick``)."""
     carried = 0.0
@@ -198,7 +98,7 @@ def _stick(q, j, n, ds, weight, nj, x, k_stick, mu, xref, tprev, fx, tfric, slip
 def walls(q, x, y, n, ds, h, k_wall, k_stick, mu, xref, tprev, fx, fy, normal, wall, ycon, tfric, slip, Q):
     """Penalty wall contact on the rod's smooth curve, with a return-mapped Coulomb stick spring.
 
-    The curve is the chain of fillets (:func:`fillet_offset`); its penetration into a wall is
+    The curve is the chain of fillets (:mod:`~rodsim.kernels.fillet`); its penetration into a wall is
     measured at its extrema: node j, j = 1..n-1, has one where q_{j-1}, q_j change sign (weight 1/2
     for each node beside an exactly level segment, so the energy stays continuous as an extremum
     passes a segment midpoint); the clamp node n counts as one. An extremum toward a wall (a top for

@@ -7,7 +7,8 @@ at the end of the previous step. Its position there is the stick anchor of the w
 import numpy as np
 from numba import njit
 
-from .forces import bending, contact_x, generalized_forces, work_arrays
+from .fillet import contact_x
+from .forces import bending, generalized_forces, work_arrays
 
 
 @njit(cache=True)

@@ -15,7 +15,7 @@ Band storage of a symmetric matrix: ``b0[k] = A[k,k]``, ``b1[k] = A[k,k+1]``, ``
 import numpy as np
 from numba import njit
 
-from .forces import contact_material, extremum_weight, fillet_offset
+from .fillet import contact_material, extremum_weight, fillet_offset
 
 
 @njit(cache=True)

@@ -24,8 +24,8 @@ Cost per iteration: one stiffness assembly, O(n^2), and a dense solve, O(n^3).
 import numpy as np
 from numba import njit
 
-from .forces import (contact_material, extremum_weight, fillet_curvature, fillet_offset, fillet_x_curvature,
-                     generalized_forces, nodal_to_generalized, work_arrays)
+from .fillet import contact_material, extremum_weight, fillet_curvature, fillet_offset, fillet_x_curvature
+from .forces import generalized_forces, nodal_to_generalized, work_arrays
 from .geometry import constraint_rows
 from .relax import (CONSTRAINT_FAILED, CONVERGED, DIVERGED, MAX_ITER, _least_squares_residual, _mirror,
                     _restore, _scale_to_length, _schur)

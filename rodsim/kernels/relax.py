@@ -11,7 +11,8 @@ Status codes returned: 0 converged, 1 iteration limit, 2 diverged (non-finite st
 import numpy as np
 from numba import njit
 
-from .forces import extremum_weight, generalized_forces, work_arrays
+from .fillet import extremum_weight
+from .forces import generalized_forces, work_arrays
 from .geometry import constraint_rows, end_point
 from .mass import (STICK_RANK, apply_inverse, assemble_banded, diagonal_mass, factor_banded, quadratic_form,
                    stick_correction, stick_springs)
