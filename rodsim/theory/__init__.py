@@ -7,7 +7,8 @@ compression positive; walls y = +-h, the rod buckles toward +h first.
     linear_curve(h, dlA, alpha=inf, beta=inf) -> TheoryCurve
     buckling_load(alpha=inf, beta=inf) -> float      (linear, elastic clamp)
 """
-from .branches import asymmetric_curve, energy_comparison, half_span_curve  # noqa: F401 (rigid clamp, beyond the symmetric path)
+from .branches import (asymmetric_curve, energy_comparison, followed_path_FA,  # noqa: F401 (rigid clamp, beyond the
+                       half_span_curve)                                      # symmetric path)
 from .curve import NOT_COMPUTED, PATTERNS, TheoryCurve
 from .elastica import elastica_curve
 from .linear import buckling_load, characteristic, linear_curve

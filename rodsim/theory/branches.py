@@ -27,6 +27,9 @@ and since the rod lies below the wall there, its curvature at the contact is kap
     quasi-static run follows; part="inner" is the piece between the fold and u = DU0 (next to
     the transition state): the saddle between the outer branch and the symmetric point contact.
 
+``followed_path_FA`` is F_A along a path that is on the symmetric path where it is symmetric and on
+branch (b) where it is off centre: the reference for a free quasi-static run, which takes both.
+
 ``energy_comparison`` lists the stored energy of every branch at equal feed and which is lowest,
 with the feed where the outer asymmetric branch and the symmetric point contact have equal energy
 (a Maxwell point, located by brentq). Each state is checked (``state_problems``): shooting residual,
@@ -402,3 +405,20 @@ def _maxwell(h, br):
     if gap(lo) * gap(hi) > 0:
         return np.nan
     return brentq(gap, lo, hi, xtol=XTOL * h**2)
+
+
+def followed_path_FA(h: float, dlA, off_centre, side: int = 1) -> np.ndarray:
+    """F_A (EI/L^2) along a quasi-static path: the symmetric path of elastica_curve (free buckling,
+    point contact at x = 1/2) at the feeds dlA where ``off_centre`` is False, branch (b) on ``side``
+    where it is True; nan where the branch taken does not exist (e.g. the symmetric path past its
+    point-to-line transition, which elastica_curve continues as line contact, is not what a free
+    run follows: such feeds give the line contact's F_A, compare them only knowingly)."""
+    d = np.asarray(dlA, dtype=float)
+    off = np.asarray(off_centre, dtype=bool)
+    out = np.full(d.shape, np.nan)
+    for mask, curve in ((~off, lambda u: elastica_curve(h, u).FA),
+                        (off, lambda u: asymmetric_curve(h, u, side=side).FA)):
+        if mask.any():
+            u, inv = np.unique(d[mask], return_inverse=True)
+            out[mask] = curve(u)[inv]
+    return out
