@@ -6,10 +6,13 @@ compression positive; walls y = +-h, the rod buckles toward +h first.
     elastica_curve(h, dlA, alpha=inf, beta=inf, mu1=0.0, FBmax=inf, unload=False) -> TheoryCurve
     linear_curve(h, dlA, alpha=inf, beta=inf) -> TheoryCurve
     buckling_load(alpha=inf, beta=inf) -> float      (linear, elastic clamp)
+
+A state that fails its checks (residual, penetration, contact force, friction cone) raises
+ElasticaStateError (FrictionStateError with wall friction); it is never returned.
 """
 from .curve import NOT_COMPUTED, PATTERNS, TheoryCurve
-from .elastica import elastica_curve
+from .elastica import ElasticaStateError, FrictionStateError, elastica_curve
 from .linear import buckling_load, characteristic, linear_curve
 
-__all__ = ["NOT_COMPUTED", "PATTERNS", "TheoryCurve", "buckling_load", "characteristic",
-           "elastica_curve", "linear_curve"]
+__all__ = ["NOT_COMPUTED", "PATTERNS", "ElasticaStateError", "FrictionStateError", "TheoryCurve",
+           "buckling_load", "characteristic", "elastica_curve", "linear_curve"]

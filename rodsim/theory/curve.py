@@ -38,7 +38,8 @@ class TheoryCurve:
         the sum of the increments of u = x_c - S_c (S_c = s_c - dlA, the material label at the
         contact), constant while rolling and without contact; 0 for frictionless walls.
     B_state : "stuck" or "slipping" per step (slipping: F_B = +-F_Bmax, dlB changes).
-    transitions : list of dicts with keys dlA, FA, from, to, event (located exactly, not at a step).
+    transitions : list of dicts with keys dlA, FA, from, to, event (located exactly, not at a step;
+        the event 'not_found' marks where a computed range stops without a located end).
     """
 
     dlA: np.ndarray

@@ -3,10 +3,14 @@
 Frictionless walls: the state depends only on the length l = 1 + dlA - dlB inside the channel.
 Rigid clamp: free (closed form), symmetric point contact, symmetric line contact, up to the
 clamped-clamped buckling of the flat segment (P b^2 = 4 pi^2, where the computed range ends).
-Elastic clamp: free and off-centre point contact, up to the start of line contact (line contact
-with an elastic clamp is not computed). Friction capacity F_Bmax at B, frictionless walls: B is
-stuck while F_B < F_Bmax; at F_B = F_Bmax the rod slides out with a frozen shape (dlB grows one to
-one with dlA); pulled back in (tension F_Bmax) once the straight rod would have to stretch.
+Elastic clamp: free and off-centre point contact, up to its end: the start of line contact
+(point_to_line, kappa_A = 0), a second contact where the rod reaches a wall away from the contact
+(penetration: for soft transverse springs the clamped end B reaches the far wall first), or the
+loss of the contact (contact_loss); none of what follows is computed. An end the continuation
+cannot reach is reported as 'not_found' where the computed range stops.
+Friction capacity F_Bmax at B, frictionless walls: B is stuck while F_B < F_Bmax; at F_B = F_Bmax
+the rod slides out with a frozen shape (dlB grows one to one with dlA); pulled back in (tension
+F_Bmax) once the straight rod would have to stretch.
 Wall friction (_friction), any clamp, B stuck or slipping: point contact tracked incrementally by
 a return mapping on the slip of the material at the contact (rolling_point: the slip u frozen;
 rolling_sliding_point: f = sign(du) mu N) and on the slip of B (stuck: dlB frozen, |F_B| <= F_Bmax;
@@ -24,12 +28,127 @@ from . import linear, patterns as pt
 from .curve import NOT_COMPUTED, TheoryCurve, clamp_weights, empty_rows, transition
 
 PI = np.pi
-TOL_N = 1e-9  # contact force / friction-cone tolerance relative to the force scale 1/h^0 (EI/L^2)
+RES_MAX = 1e-8  # largest accepted shooting residual (max-norm of conditions in L, rad, EI/L^2)
+TOL_F = 1e-7  # contact-force, friction-cone and slip-direction tolerances (EI/L^2, L)
+TOL_PEN = 1e-9  # penetration tolerance (L)
+TOL_B = 1e-9  # F_B = F_Bmax tolerance, relative to F_Bmax
+MAX_SUBSTEP = 0.025  # continuation sub-step in l (units of h^2): keeps Newton on the tracked branch
+SCAN_MIN_STEP = 1e-3  # the scan for the end of point contact halves a step down to this (h^2)
+SCAN_MAX = 20.0  # the scan stops at this dlA (h^2): end of the point contact not found
+
+
+class ElasticaStateError(RuntimeError):
+    """A computed state fails its checks: shooting residual, penetration, N >= 0 (with wall
+    friction also |f| <= mu N, the slip directions and |F_B| <= F_Bmax: FrictionStateError)."""
+
+
+class FrictionStateError(ElasticaStateError):
+    """A state tracked with wall friction fails its checks (see ElasticaStateError)."""
+
+
+def _check(s, h, mu, where, FBmax=np.inf, B_slip=False):
+    """Raise if the state s fails its checks (FrictionStateError if mu > 0, else
+    ElasticaStateError). N and f are checked where there is a wall contact (N not nan)."""
+    N, f = s.cN[0], s.f
+    bad = []
+    if not s.res < RES_MAX:
+        bad.append(f"residual {s.res:.2e}")
+    if s.ymax - h > TOL_PEN:
+        bad.append(f"penetration {s.ymax - h:.2e}")
+    if np.isfinite(N) and N < -TOL_F:
+        bad.append(f"N = {N:.3e} < 0")
+    if np.isfinite(N) and abs(f) > mu * N + TOL_F * (1 + abs(N)):
+        bad.append(f"|f| = {abs(f):.6e} > mu N = {mu * N:.6e}")
+    if B_slip and abs(s.FB - FBmax) > TOL_B * (1 + FBmax) * 10:
+        bad.append(f"B slips with F_B = {s.FB:.9g} != F_Bmax = {FBmax:.9g}")
+    if not B_slip and abs(s.FB) > FBmax * (1 + TOL_B) + TOL_F:
+        bad.append(f"B stuck with |F_B| = {abs(s.FB):.9g} > F_Bmax = {FBmax:.9g}")
+    if bad:
+        raise (FrictionStateError if mu > 0 else ElasticaStateError)(f"{where}: " + ", ".join(bad))
+
+
+def _solve(h, ta, tb, closure, z, l0, l1, label):
+    """Point-contact state at l1 by continuation from the state z at l0 (sub-steps of at most
+    MAX_SUBSTEP h^2: a full load step from a distant guess can converge to another equilibrium);
+    its residual is the largest over the sub-steps, so a failed sub-step fails the state."""
+    n = max(1, int(np.ceil(abs(l1 - l0) / (MAX_SUBSTEP * h**2))))
+    res = 0.0
+    for l in np.linspace(l0, l1, n + 1)[1:-1]:
+        z, r = pt.gen_point_solve(l, h, ta, tb, closure, z)
+        res = max(res, r)
+    s = pt.gen_point(l1, h, ta, tb, closure, z, label)
+    s.res = max(s.res, res)
+    return s
+
+
+def _label(closure):
+    """Pattern of a point-contact closure: the material at the contact sticks or slips (free:
+    frictionless, it slips freely)."""
+    return "rolling_point" if closure[0].startswith("stick") else "rolling_sliding_point"
+
+
+# ----------------------------------------------------------------------------- end of point contact
+def _range_indicators(s, h):
+    """Indicators of the point-contact range, >= 0 inside it; each end is the root of one:
+    'point_to_line': kappa_A (H is conserved on the span A-contact, theta = 0 at both ends, so the
+    contact curvature is -kappa_A and vanishes with it: a flat segment forms); 'contact_loss': N;
+    'penetration': h + TOL_PEN/2 - max|y| (the rod reaches a wall away from the contact: a second
+    contact, pattern 'multiple')."""
+    return {"point_to_line": s.kappaA, "contact_loss": s.cN[0], "penetration": h + TOL_PEN / 2 - s.ymax}
+
+
+def _range_end(h, ta, tb, closure, z0, l0, l1, s1):
+    """The end of the point contact nearest to l0 on the branch `closure` between the inside
+    lengths l0 (admissible state z0) and l1 (converged state s1, or ElasticaStateError), or None
+    if s1 is inside the range; l1 < l0 is allowed. Returns (event, l, state).
+
+    point_to_line is solved with l unknown and kappa_A = 0 imposed (pt.gen_point_event, regular
+    there) from the guess interpolated between z0 and s1. The point-contact system at fixed l is
+    singular at that event (theta(s_c) = 0 no longer fixes s_c), so the sign of kappa_A of a state
+    next to it, and with it the bracket, is uncertain: the located l must lie within the step
+    widened by its own length on either side. contact_loss and penetration are the roots of their
+    indicators (_range_indicators, brentq on states continued from z0) inside the step, searched
+    before the point_to_line end if that is crossed too. A located end must be converged and in
+    that interval, or ElasticaStateError: never an end far from the step."""
+    label = _label(closure)
+
+    def at(l):
+        q = _solve(h, ta, tb, closure, z0, l0, l, label)
+        if not q.res < RES_MAX:
+            raise ElasticaStateError(f"l = {l:.12g}: point contact not converged (residual {q.res:.2e}) "
+                                     "while locating the end of the point contact")
+        return q
+    if not s1.res < RES_MAX:
+        raise ElasticaStateError(f"l = {l1:.12g}: point contact not converged (residual {s1.res:.2e})")
+    crossed = [k for k, g in _range_indicators(s1, h).items() if g < 0]
+    if not crossed:
+        return None
+    end = None, l1, s1
+    if "point_to_line" in crossed:
+        w = z0[0] / (z0[0] - s1.z[0])
+        guess = np.r_[z0 + w * (s1.z - z0), l0 + w * (l1 - l0)]
+        d, se = pt.gen_point_event(h, ta, tb, closure, guess, "line")
+        if not (se.res < RES_MAX and abs(1 + d - (l0 + l1) / 2) <= 1.5 * abs(l1 - l0)):
+            raise ElasticaStateError(f"point -> line between l = {l0:.12g} and {l1:.12g} not located "
+                                     f"(l = {1 + d:.12g}, residual {se.res:.2e})")
+        se.pattern = label
+        end = "point_to_line", 1 + d, se
+    for k in crossed:
+        if k == "point_to_line" or _range_indicators(end[2], h)[k] >= 0:
+            continue
+
+        def g(l, k=k, end=end):
+            return _range_indicators(end[2] if l == end[1] else at(l), h)[k]
+        l = l0 if g(l0) <= 0 else brentq(g, min(l0, end[1]), max(l0, end[1]), xtol=1e-15)
+        end = k, l, at(l)
+    return end
 
 
 # ----------------------------------------------------------------------------- frictionless path
 class _Path:
-    """Frictionless equilibria as a function of the inside length; caches the transitions."""
+    """Frictionless equilibria as a function of the inside length; caches the transitions and, in
+    z, the last state per pattern as the next guess (elastic clamp: with its e or l, to rescale or
+    continue from it)."""
 
     def __init__(self, h, ta, tb):
         self.h, self.ta, self.tb = h, ta, tb
@@ -43,6 +162,8 @@ class _Path:
         d2, s2 = pt.point_to_line(h, [16 * PI**2, -32 * PI**2 * h, 1 + 3 * h**2])
         d3g = 1.5 * d2
         d3, s3 = pt.secondary_buckling(h, [36 * PI**2, -108 * PI**2 * h, 1 / 3 + d3g / 2, 1 + d3g])
+        _check(s2, h, 0.0, f"point -> line at dlA = {d2:.6g}")
+        _check(s3, h, 0.0, f"secondary buckling at dlA = {d3:.6g}")
         FA1 = pt.rigid_free(d1).FA
         return [transition(d1, FA1, "none", "rolling_sliding_point", "first_contact"),
                 transition(d2, s2.FA, "rolling_sliding_point", "sliding_line", "point_to_line"),
@@ -50,35 +171,78 @@ class _Path:
 
     def _elastic_events(self):
         h, ta, tb = self.h, self.ta, self.tb
-        lin = linear._elastic_table(h, ta, tb)
-        d1g = h**2 * lin["e_mode"]
+        k, mode, e_mode = self._mode()
+        d1g = h**2 * e_mode
         free = pt.gen_free(1 + d1g, ta, tb, self._free_guess(d1g))
+        if free.info["s_peak"] == 1 + d1g:  # the highest sampled point of the rod is B (s = l)
+            raise ElasticaStateError(f"clamp weights ({ta:.6g}, {tb:.6g}): the free rod sways and first "
+                                     "reaches the wall at the clamp end B; contact at B is not computed")
         z0 = [free.kappaA, free.PA, free.z[2], free.info["s_peak"], 0.0, 0.0, 1 + d1g]
         d1, s1 = pt.gen_point_event(h, ta, tb, ("free",), z0, "contact")
+        _check(s1, h, 0.0, f"first contact at dlA = {d1:.6g}")
         self.z_contact = s1.z
-        # continue the point contact until kappa_A changes sign, then locate kappa_A = 0
-        z, d, step = s1.z, d1, 0.25 * h**2
-        while True:
-            s = pt.gen_point(1 + d + step, h, ta, tb, ("free",), z, "rolling_sliding_point")
-            if s.kappaA < 0 or s.cN[0] < 0 or d > 20 * h**2:
-                break
-            z, d = s.z, d + step
-        d2, s2 = pt.gen_point_event(h, ta, tb, ("free",), np.r_[z, 1 + d + step / 2], "line")
         return [transition(d1, s1.FA, "none", "rolling_sliding_point", "first_contact"),
-                transition(d2, s2.FA, "rolling_sliding_point", NOT_COMPUTED, "point_to_line")]
+                self._point_end(s1, d1)]
 
-    def _free_guess(self, dlA):
+    def _point_end(self, s, d):
+        """The transition that ends the frictionless point contact (elastic clamp; the line contact
+        that may follow is not computed): scanned from first contact (state s at dlA = d) in steps
+        of MAX_SUBSTEP h^2, located by _range_end (point_to_line, contact_loss or penetration).
+        A step that does not converge is halved down to SCAN_MIN_STEP h^2; if it still fails, or
+        SCAN_MAX h^2 is passed, the end is 'not_found' and the computed range stops at the last
+        converged state."""
+        h, ta, tb = self.h, self.ta, self.tb
+        step = MAX_SUBSTEP * h**2
+        while d < SCAN_MAX * h**2 and step >= SCAN_MIN_STEP * h**2:
+            s1 = pt.gen_point(1 + d + step, h, ta, tb, ("free",), s.z, "rolling_sliding_point")
+            if not s1.res < RES_MAX:
+                step /= 2
+                continue
+            end = _range_end(h, ta, tb, ("free",), s.z, 1 + d, 1 + d + step, s1)
+            if end is not None:
+                event, le, se = end
+                _check(se, h, 0.0, f"{event} at dlA = {le - 1:.6g}")
+                return transition(le - 1, se.FA, "rolling_sliding_point", NOT_COMPUTED, event)
+            s, d, step = s1, d + step, min(2 * step, MAX_SUBSTEP * h**2)
+        return transition(d, s.FA, "rolling_sliding_point", NOT_COMPUTED, "not_found")
+
+    def _mode(self):
+        """Linear buckling mode of the elastic clamp: (k, coefficients with max |y| = 1,
+        dlA per unit amplitude^2)."""
         k = linear.buckling_k(*(np.inf if t == 1 else t / (1 - t) for t in (self.ta, self.tb)))
         mode, _ = linear._free_mode(k, self.ta, self.tb)
-        a = np.sqrt(dlA / linear._span_integrals(k, mode, 1.0)[0])
+        return k, mode, linear._span_integrals(k, mode, 1.0)[0]
+
+    def _free_guess(self, dlA):
+        k, mode, e_mode = self._mode()
+        a = np.sqrt(dlA / e_mode)
         b0 = linear._basis(k, 0.0)
         return [a * b0[2] @ mode, k**2, -a * (b0[3] + k**2 * b0[1]) @ mode]
+
+    def _free_predictor(self, e):
+        """Guess (kappa_A, P, Q) for the free elastic-clamp state at excess length e: the last free
+        state with its amplitude rescaled (kappa_A and Q grow as sqrt(e), P stays near the buckling
+        load), or the linear mode. Reusing the last state as it is fails from a near-straight one:
+        the straight rod then nearly solves the problem (residual e) and Newton stays there."""
+        if "free" not in self.z:
+            return self._free_guess(e)
+        e0, z0 = self.z["free"]
+        r = np.sqrt(e / e0)
+        return [z0[0] * r, z0[1], z0[2] * r]
 
     def limits(self):
         return [t["dlA"] for t in self.events]
 
     def state(self, e):
-        """Equilibrium at excess length e = l - 1 (continuation from the last call per pattern)."""
+        """Equilibrium at excess length e = l - 1 (continuation from the last call per pattern),
+        checked (_check: ElasticaStateError if it fails); None beyond the computed range."""
+        s = self._state(e)
+        if s is not None:
+            _check(s, self.h, 0.0, f"excess length {e:.6g} ({s.pattern})")
+        return s
+
+    def _state(self, e):
+        """The unchecked equilibrium of state(e)."""
         h, lim = self.h, self.limits()
         if e <= 0:
             return pt.straight()
@@ -88,16 +252,17 @@ class _Path:
         if e <= lim[0]:
             if self.rigid:
                 return pt.rigid_free(e)
-            s = pt.gen_free(l, self.ta, self.tb, self.z.get("free", self._free_guess(e)))
-            self.z["free"] = s.z
+            s = pt.gen_free(l, self.ta, self.tb, self._free_predictor(e))
+            self.z["free"] = (e, s.z)
             return s
         if e <= lim[1]:
             if self.rigid:
                 s = pt.sym_point(l, h, self.z.get("point", self._lin_point_guess(e)))
-            else:
-                s = pt.gen_point(l, h, self.ta, self.tb, ("free",), self.z.get("point", self.z_contact),
-                                 "rolling_sliding_point")
-            self.z["point"] = s.z
+                self.z["point"] = s.z
+            else:  # continued from the last point-contact state (first: the first contact)
+                l0, z0 = self.z.get("point", (1 + lim[0], self.z_contact))
+                s = _solve(h, self.ta, self.tb, ("free",), z0, l0, l, "rolling_sliding_point")
+                self.z["point"] = (l, s.z)
             return s
         s = pt.sym_line(l, h, self.z.get("line", self._lin_line_guess(e)))
         self.z["line"] = s.z
@@ -194,39 +359,35 @@ def _protrusion_excess(path, FBmax):
 # the step's branch where F_B = F_Bmax is located and the rest of the step is tracked with B
 # slipping (stick trial first, then slide). Events inside a step are located, not stepped.
 # F_A = P1 - kappa_A^2/2 and F_B = P_B - kappa_B^2/2 (the thrusts: -H at A and B), so F_A - F_B = f.
-TOL_F = 1e-7  # friction-cone and slip-direction tolerances (EI/L^2, L)
-TOL_PEN = 1e-9  # penetration tolerance (L)
-TOL_B = 1e-9  # F_B = F_Bmax tolerance, relative to F_Bmax
-
-
-class FrictionStateError(RuntimeError):
-    """A tracked state violates residual, penetration, N >= 0, |f| <= mu N or the slip direction."""
-
-
-def _check(s, h, mu, where, FBmax=np.inf, B_slip=False):
-    N, f = s.cN[0], s.f
-    bad = []
-    if not s.res < 1e-8:
-        bad.append(f"residual {s.res:.2e}")
-    if s.ymax - h > TOL_PEN:
-        bad.append(f"penetration {s.ymax - h:.2e}")
-    if N < -TOL_F:
-        bad.append(f"N = {N:.3e} < 0")
-    if abs(f) > mu * N + TOL_F * (1 + abs(N)):
-        bad.append(f"|f| = {abs(f):.6e} > mu N = {mu * N:.6e}")
-    if B_slip and abs(s.FB - FBmax) > TOL_B * (1 + FBmax) * 10:
-        bad.append(f"B slips with F_B = {s.FB:.9g} != F_Bmax = {FBmax:.9g}")
-    if not B_slip and abs(s.FB) > FBmax * (1 + TOL_B) + TOL_F:
-        bad.append(f"B stuck with |F_B| = {abs(s.FB):.9g} > F_Bmax = {FBmax:.9g}")
-    if bad:
-        raise FrictionStateError(f"{where}: " + ", ".join(bad))
-
-
 def _stick_onset_ratio(h, ta, tb, z_c, l1, e2):
-    """|f|/N of the stick branch as it leaves the first-contact state (N = 0 there)."""
+    """|f|/N of the stick branch as it leaves the first-contact state (N = 0 there), evaluated
+    1e-6 h^2 past it (f and N both grow linearly from 0: the ratio is their slope ratio, to
+    O(1e-6)); FrictionStateError unless that state converged with N > 0."""
     dl = 1e-6 * h**2
     s = pt.gen_point(l1 + dl, h, ta, tb, ("stick", e2), z_c, "rolling_point")
+    if not (s.res < RES_MAX and s.cN[0] > 0):
+        raise FrictionStateError(f"l = {l1 + dl:.12g}: stick branch at first contact not found "
+                                 f"(residual {s.res:.2e}, N = {s.cN[0]:.3e})")
     return abs(s.f) / s.cN[0], s
+
+
+def _step_end(h, ta, tb, segs, s, B_slip, d):
+    """Where the point contact ends inside a load step (_range_end: contact_loss, point_to_line or
+    penetration), searched on the step's branch pieces in order; None if the step's state s stays
+    in range. segs: (closure, z_start, l_start, l_end, z_end) as from _contact_step. While B slips
+    the pieces follow F_B = F_Bmax, where an end is not located: FrictionStateError if s is out of
+    range there."""
+    if B_slip:
+        out = [k for k, g in _range_indicators(s, h).items() if g < 0]
+        if out:
+            raise FrictionStateError(f"dlA = {d:.6g}: {', '.join(out)} while B slips (not computed)")
+        return None
+    for closure, z0, l0, l1, z1 in segs:
+        s1 = pt.gen_point(l1, h, ta, tb, closure, z1, _label(closure))
+        end = _range_end(h, ta, tb, closure, np.asarray(z0, float), l0, l1, s1)
+        if end is not None:
+            return end
+    return None
 
 
 def _cone_event(h, ta, tb, e2, sigma, mu, z, l0, l1):
@@ -264,23 +425,6 @@ def _slip_stop_event(h, ta, tb, sigma, mu, z, l0, l1, reversed_path):
         return -sigma * pt.gen_point(l, h, ta, tb, ("slide", sigma * mu), z, "").info["e2"]
     return minimize_scalar(neg, bounds=(min(l0, l1), max(l0, l1)), method="bounded",
                            options={"xatol": 1e-14}).x
-
-
-MAX_SUBSTEP = 0.025  # continuation sub-step in l (units of h^2): keeps Newton on the tracked branch
-
-
-def _solve(h, ta, tb, closure, z, l0, l1, label):
-    """Point-contact state at l1 by continuation from the state z at l0 (sub-steps of at most
-    MAX_SUBSTEP h^2: a full load step from a distant guess can converge to another equilibrium)."""
-    n = max(1, int(np.ceil(abs(l1 - l0) / (MAX_SUBSTEP * h**2))))
-    for l in np.linspace(l0, l1, n + 1)[1:]:
-        s = pt.gen_point(l, h, ta, tb, closure, z, label)
-        z = s.z
-    return s
-
-
-def _label(closure):
-    return "rolling_sliding_point" if closure[0] == "slide" else "rolling_point"
 
 
 def _contact_step(h, ta, tb, mu, mode, sigma, z, e2, l_prev, l, rev, dlB):
@@ -485,23 +629,22 @@ def _friction(h, path_dlA, ta, tb, mu, FBmax=np.inf):
         elif B_slip:
             events.insert(0, (l_prev, transition(d_prev, rows["FA"][i - 1], "slipping", "stuck", "B_stick")))
         s.pattern = _label(("slide",) if new_mode == "slide" else ("stick",))
-        if s.cN[0] < -TOL_F:  # contact lost inside the step
-            closure = ("stick", e2) if new_mode == "stick" else ("slide", new_sigma * mu)
-            dl, se = pt.gen_point_event(h, ta, tb, closure, np.r_[z, l_prev], "contact")
-            trans.extend(t for _, t in events)
-            trans.append(transition(dl + dlB, se.FA, s.pattern, "none", "contact_loss"))
-            slip += (dl + dlB - se.info["e1"]) - u
+        end = _step_end(h, ta, tb, segs, s, new_B, d)
+        if end is not None:  # contact lost, or the point contact ends (not computed beyond)
+            event, le, se = end
+            direction = np.sign(l - l_prev)
+            trans.extend(t for lx, t in events if direction * (lx - le) <= 0)
+            trans.append(transition(le - 1 + dlB, se.FA, se.pattern,
+                                    "none" if event == "contact_loss" else NOT_COMPUTED, event))
+            if event != "contact_loss":
+                break
+            slip += (le - 1 + dlB - se.info["e1"]) - u
             mode = "free"
             _fill(rows, i, path.state(d - dlB), h)
             rows["dlB"][i], rows["slip"][i] = dlB, slip
             d_prev, B_slip = d, False
             continue
         trans.extend(t for _, t in events)
-        if s.kappaA < 0:  # the contact curvature has crossed zero: line contact (not computed)
-            closure = ("stick", e2) if new_mode == "stick" else ("slide", new_sigma * mu)
-            dl, se = pt.gen_point_event(h, ta, tb, closure, np.r_[z, l_prev], "line")
-            trans.append(transition(dl + dlB, se.FA, s.pattern, NOT_COMPUTED, "point_to_line"))
-            break
         _check(s, h, mu, f"dlA = {d:.6g} ({s.pattern}, B {'slipping' if new_B else 'stuck'})", FBmax, new_B)
         u_new = d - s.info["e1"]
         slip += u_new - u
@@ -522,13 +665,16 @@ def elastica_curve(h: float, dlA, alpha: float = np.inf, beta: float = np.inf, m
     reversed path back to the first value); alpha, beta: clamp spring stiffnesses (EI/L^3, EI/L;
     inf = rigid); mu1: wall friction coefficient; FBmax = 2 mu_B F1: friction capacity of the clamp
     (EI/L^2; inf: B never slips).
-    With mu1 > 0 the path is tracked in the given order (history dependent); a state violating
-    the checks (residual, penetration, N >= 0, |f| <= mu1 N, slip directions of the contact and of
-    B, |F_B| <= F_Bmax, F_B = F_Bmax while B slips) raises FrictionStateError. Forces are
-    compressive positive, in EI/L^2. The curve's ``slip`` (cumulative slip of the contact material)
-    and ``dlB`` give the dissipation: integral of |f| d(slip) at the wall, F_Bmax |d dlB| at B.
-    States beyond the computed range (secondary buckling of the flat segment; line contact with
-    an elastic clamp or with friction) have pattern NOT_COMPUTED and nan values.
+    Every returned state passes its checks (shooting residual < RES_MAX, penetration <= TOL_PEN,
+    N >= 0); one that fails raises ElasticaStateError. With mu1 > 0 the path is tracked in the
+    given order (history dependent) and the checks add |f| <= mu1 N, the slip directions of the
+    contact and of B, |F_B| <= F_Bmax and F_B = F_Bmax while B slips (FrictionStateError, a
+    subclass). Forces are compressive positive, in EI/L^2. The curve's ``slip`` (cumulative slip
+    of the contact material) and ``dlB`` give the dissipation: integral of |f| d(slip) at the
+    wall, F_Bmax |d dlB| at B. States beyond the computed range (secondary buckling of the flat
+    segment; with an elastic clamp or with friction, whatever follows point contact) have pattern
+    NOT_COMPUTED and nan values; the last transition's event names how the range ends
+    (secondary_buckling, point_to_line, penetration, contact_loss, or not_found).
     """
     if not h > 0:
         raise ValueError(f"h must be > 0, got {h}")

@@ -230,6 +230,15 @@ def _first_failure(ok, k_good, k_bad, tol=1e-12):
     return k_good
 
 
+def _earliest_failure(checks, k_good, k_bad):
+    """The check that fails first between k_good (all of checks(k) pass) and k_bad (some fail):
+    (name, k), k bisected per failing check (several can fail within one step of the scan)."""
+    failing = [key for key, good in checks(k_bad).items() if not good]
+    k, key = min((_first_failure(lambda kk, key=key: checks(kk)[key], k_good, k_bad), key)
+                 for key in failing)
+    return key, k
+
+
 def _elastic_table(h, ta, tb, n=400):
     """The elastic-clamp path in k: free (k_cr), point contact (k_cr..k_line), line contact
     (k_line..k_end). The line phase ends at secondary buckling of the flat segment (k b = 2 pi) or
@@ -259,9 +268,8 @@ def _elastic_table(h, ta, tb, n=400):
         xc = xc_new
         pts.append((k, xc) + _elastic_point(k, h, ta, tb, xc))
         k += _DK
-    end = next(key for key, good in ok.items() if not good)
     x_last = pts[-1][1]
-    k_line = _first_failure(lambda kk: point_checks(kk, x_last)[1][end], pts[-1][0], k)
+    end, k_line = _earliest_failure(lambda kk: point_checks(kk, x_last)[1], pts[-1][0], k)
     x_line = _xc_root(k_line, h, ta, tb, x_last)
     out = dict(k0=k0, mode=mode, xm=xm, e_mode=e_mode, u_mode=u_mode, point=np.array(pts),
                k_line=k_line, x_line=x_line, point_end=end)
@@ -279,8 +287,7 @@ def _elastic_table(h, ta, tb, n=400):
                 "dlA_maximum": line(kk * (1 + 1e-7))[0] >= d}
     ks = np.linspace(k_line, 8 * PI, n)
     j = next(i for i, kk in enumerate(ks[1:], 1) if not all(checks(kk).values()))
-    end = next(key for key, good in checks(ks[j]).items() if not good)
-    k_end = _first_failure(lambda kk: checks(kk)[end], ks[j - 1], ks[j])
+    end, k_end = _earliest_failure(checks, ks[j - 1], ks[j])
     return out | dict(branch=branch, k_end=k_end, end=end)
 
 

@@ -205,23 +205,27 @@ def gen_point_state(z, l, h, ta, tb, closure, res, label) -> State:
                  info={"curv_contact": c[3], "e2": (l - sc) - (1 - c[0]), "e1": sc - c[0], "l": l})
 
 
-def gen_point(l, h, ta, tb, closure, z0, label) -> State:
+def gen_point_solve(l, h, ta, tb, closure, z0):
+    """Newton on the point contact at the inside length l from the guess z0: (z, residual)."""
     z, res, ok = newton(lambda zz: gen_point_res(zz, l, h, ta, tb, closure)[0], z0)
+    return z, res
+
+
+def gen_point(l, h, ta, tb, closure, z0, label) -> State:
+    z, res = gen_point_solve(l, h, ta, tb, closure, z0)
     return gen_point_state(z, l, h, ta, tb, closure, res, label)
 
 
 def gen_point_event(h, ta, tb, closure, z0, event) -> tuple[float, State]:
-    """Point contact with l unknown at an event: 'contact' (N = 0), 'line' (contact curvature 0),
-    or ('slip', mu) (|f| = mu N, in the stick closure). z0 = (kappa_A, P1, Q1, s_c, N, f, l)."""
+    """Point contact with l unknown at an event: 'contact' (N = 0: first contact, contact loss) or
+    'line' (contact curvature 0 <=> kappa_A = 0, H being conserved on the span A-contact: a simple
+    root, and the system is regular there, whereas at fixed l it is singular: with kappa_c = 0 the
+    condition theta(s_c) = 0 no longer fixes the contact). z0 = (kappa_A, P1, Q1, s_c, N, f, l);
+    returns (l - 1, state)."""
+    k = {"contact": 4, "line": 0}[event]
+
     def fun(zz):
-        r, c, e = gen_point_res(zz, zz[6], h, ta, tb, closure)
-        if event == "contact":
-            extra = zz[4]
-        elif event == "line":
-            extra = zz[0]  # kappa_c = 0 <=> kappa_A = 0 (H conserved on the left span): simple root
-        else:
-            extra = abs(zz[5]) - event[1] * zz[4]
-        return np.append(r, extra)
+        return np.append(gen_point_res(zz, zz[6], h, ta, tb, closure)[0], zz[k])
     z, res, ok = newton(fun, z0)
     return z[6] - 1, gen_point_state(z, z[6], h, ta, tb, closure, res, "rolling_sliding_point")
 

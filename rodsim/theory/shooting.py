@@ -25,6 +25,7 @@ RTOL_LSODA, ATOL_LSODA, MXSTEP = 1e-12, 1e-14, 100000  # LSODA (fallback end sta
 R_MIN = 1e-9  # |(P, Q)| below this: no pendulum scale, the span is integrated numerically
 XTOL = 1e-13  # Newton (hybr) tolerance on the unknowns
 STEP_FACTOR = 0.5  # hybr initial step bound (x its scaled norm): keeps trials near the guess
+FD_STEP = 1.5e-8  # finite-difference step of the Jacobian, ~sqrt(machine eps), times max(|z_j|, 1)
 N_SAMPLE = 64  # points per piece for the penetration check
 
 
@@ -120,16 +121,39 @@ def span_ode(u0, P, Q, length, dense=False):
     return sol.y[:, -1], sol
 
 
+def fd_jacobian(fun, z):
+    """Forward-difference Jacobian of fun at z with steps FD_STEP * max(|z_j|, 1).
+
+    The unknowns are O(1) or larger in EI = L = 1 units, so the step has an absolute floor:
+    MINPACK's own step (relative, sqrt(eps) |z_j|) vanishes for an unknown that is round-off
+    small in the guess (N ~ 1e-33 at first contact), whose Jacobian column then comes out zero
+    and stalls hybr at the guess."""
+    z = np.asarray(z, float)
+    f0 = np.asarray(fun(z), float)
+    J = np.empty((f0.size, z.size))
+    for j in range(z.size):
+        dz = FD_STEP * max(abs(z[j]), 1.0)
+        zj = z.copy()
+        zj[j] += dz
+        J[:, j] = (np.asarray(fun(zj), float) - f0) / dz
+    return J
+
+
 def newton(fun, z0):
-    """Solve fun(z) = 0 (MINPACK hybr); returns (z, max-norm residual, success flag)."""
-    r = root(fun, np.asarray(z0, float), method="hybr", options={"xtol": XTOL, "factor": STEP_FACTOR})
+    """Solve fun(z) = 0 (MINPACK hybr, Jacobian by fd_jacobian, the evaluation budget of hybr
+    without a Jacobian); returns (z, max-norm residual, success flag)."""
+    z0 = np.asarray(z0, float)
+    r = root(fun, z0, jac=lambda z: fd_jacobian(fun, z), method="hybr",
+             options={"xtol": XTOL, "factor": STEP_FACTOR, "maxfev": 200 * (z0.size + 1)})
     res = float(np.max(np.abs(fun(r.x))))
     return r.x, res, bool(r.success) or res < 1e-10
 
 
 def max_abs_y(pieces):
-    """max |y| over a piecewise solution: list of (u0, P, Q, length); sampled, then the largest
-    sample refined by a bounded 1-D search on the dense output."""
+    """max |y| over a piecewise solution: list of (u0, P, Q, length); the ends exactly, and every
+    interior local maximum of |y| on N_SAMPLE samples refined by a bounded 1-D search on the dense
+    output (all of them, not only the largest: a second approach to a wall, say at the far wall,
+    is then measured as precisely as the contact itself)."""
     ymax = 0.0
     for u0, P, Q, length in pieces:
         end, sol = span(u0, P, Q, length, dense=True)
@@ -137,11 +161,11 @@ def max_abs_y(pieces):
         if sol is None:
             continue
         s = np.linspace(0, length, N_SAMPLE)
-        i = int(np.argmax(np.abs(sol.sol(s)[1])))
-        lo, hi = s[max(i - 1, 0)], s[min(i + 1, N_SAMPLE - 1)]
-        r = minimize_scalar(lambda t: -abs(sol.sol(t)[1]), bounds=(lo, hi), method="bounded",
-                            options={"xatol": 1e-12 * length})
-        ymax = max(ymax, -r.fun)
+        a = np.abs(sol.sol(s)[1])
+        for i in 1 + np.flatnonzero((a[1:-1] > a[:-2]) & (a[1:-1] >= a[2:])):
+            r = minimize_scalar(lambda t: -abs(sol.sol(t)[1]), bounds=(s[i - 1], s[i + 1]),
+                                method="bounded", options={"xatol": 1e-12 * length})
+            ymax = max(ymax, a[i], -r.fun)
     return ymax
 
 

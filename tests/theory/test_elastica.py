@@ -77,10 +77,14 @@ def test_departure_from_linear_theory_at_h_01():
 
 
 def test_elastic_clamp_first_contact_tends_to_linear():
+    """First contact and the end of point contact (for this clamp the clamped end reaches the far
+    wall, 'penetration', just before the contact curvature vanishes: 7.166 h^2 against 7.199 h^2
+    in the linear theory) tend to the linear theory."""
     h = 0.01
     e = elastica_curve(h, [0.0], 500.0, 20.0)
     li = linear_curve(h, [0.0], 500.0, 20.0)
-    for ev in ("first_contact", "point_to_line"):
+    assert [t["event"] for t in e.transitions] == ["first_contact", "penetration"]
+    for ev in ("first_contact", "penetration"):
         assert e.transition(ev)["FA"] == pytest.approx(li.transition(ev)["FA"], rel=0.01)
         assert e.transition(ev)["dlA"] == pytest.approx(li.transition(ev)["dlA"], rel=0.01)
 
