@@ -1,7 +1,6 @@
 """The simulator against the elastica branches beyond the symmetric path (rodsim.theory.branches):
 rigid clamp, frictionless walls, h = 0.05, the default scenario's load cycle (5 h^2 in 100 steps
-and back), stability indicator off as in tests/conftest.scene (not imported: run together with
-tests/theory, whose conftest module shadows that name).
+and back), stability indicator off (tests/conftest.scene).
 
 (i) Mirror-restricted run (solver.symmetry = "mirror") past the point-to-line transition e_tr
     against the half-span branch (a).
@@ -16,7 +15,6 @@ change to the simulator (the wall-contact model, say) re-measure with
 """
 import functools
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -24,6 +22,8 @@ import pytest
 import rodsim
 from rodsim.theory import elastica_curve
 from rodsim.theory import branches as br
+
+from conftest import scene
 
 H = 0.05
 STEP = 0.05 * H**2  # load step of the default cycle
@@ -58,13 +58,9 @@ def tolerance(key, n):
     return MEASURED[key][n] * MARGIN[key]
 
 
-DEFAULT = Path(__file__).resolve().parents[1] / "scenarios" / "default.toml"
-
-
 @functools.lru_cache(maxsize=None)
 def _run(n, symmetry):
-    sc = rodsim.load_scenario(DEFAULT).with_(**{"rod.segments": n, "solver.symmetry": symmetry,
-                                                 "solver.stability": False})
+    sc = scene(**{"rod.segments": n, "solver.symmetry": symmetry})
     assert sc.channel.h == H and sc.loading.feed == pytest.approx(5 * H**2) and sc.loading.steps == 100
     return rodsim.simulate(sc)
 
