@@ -14,24 +14,33 @@ reference being ``rodsim.theory.elastica_curve`` (elliptic integrals and shootin
 the simulator); elastica states whose shooting residual exceeds THEORY_RESIDUAL are left out and
 counted (seen only with alpha = 200, beta = inf: for ~0.01 h^2 after first contact it returns the onset
 state with a residual of ~3e-5, a defect of rodsim.theory). The error peaks just after first contact,
-where F_A(Delta_lA) is steep, so every rigid-clamp grid has a load step at 1.001 x the elastica's first
-contact (then RIGID_SPACING_H2); with an elastic clamp the off-centre contact rolls from node to node and
-F_A carries a sawtooth, so those grids have STEPS_PER_SEGMENT load steps per segment. A few runs on
-DENSE_SPACING_H2 grids measure what the grids miss between steps (a correction factor on C).
+where F_A(Delta_lA) is steep, so every grid (rigid or elastic clamp) has a load step at 1.001 x that
+clamp's elastica first contact, then GRID_SPACING_H2 (F_A is smooth along the curve: the contact point
+moves continuously along the rod, rodsim/kernels/forces.py: walls). A few runs on DENSE_SPACING_H2
+grids measure what the grids miss between steps (a correction factor on C).
 
-Stages (FIRE, banded mass, walls.stiffness K_REF = 1e7 and solver.tol = TOL_REF_H * h unless said):
+The error splits into a discretization part and the wall penalty's: every convergence run is made at
+the two stiffest PENALTY_K, F_A is linear in 1/k (checked at N = PENALTY_N with the softest one), so
+the two extrapolate step by step to rigid walls, F_A,inf. The discretization error is
+max |F_A,inf / F_A,elastica - 1| and the penalty constant D = max |F_A(k) - F_A,inf| / F_A,elastica * k
+(at k = K_REF); by the triangle inequality the error at any k is at most their sum, which is the model.
+(Taking err(K_REF) - D/K_REF as the discretization part instead is wrong once the two are of one size:
+their maxima lie at different load steps, the first just after first contact, the second later in point
+contact, so the difference underestimates the discretization error and steepens the fitted order.)
+
+Stages (FIRE, banded mass, solver.tol = TOL_REF_H * h unless said):
 
 1. ``rigid``: rigid clamp (``symmetry = "mirror"``), h in H_RIGID, odd N in N_RIGID.
-2. ``penalty``: rigid clamp, N = 101, walls.stiffness in PENALTY_K: the wall-penalty part D / k
-   (linear in 1/k: the two stiffest extrapolate to rigid walls, the softest checks the law).
-3. ``tol``: F_A against the tol-1e-9 run at the same N, for tol in TOLS (h in H_TOL, N in N_TOL): the
+2. ``elastic``: elastic clamps (symmetry none), (h, alpha, beta) in ELASTIC, odd N in N_ELASTIC.
+3. ``penalty`` (from the runs of 1 and 2): D(h), the largest over N and clamps (the rigid clamp's is the
+   largest: a clamp's D grows toward it as alpha, beta grow), and the 1/k law checked at N = PENALTY_N.
+4. ``tol``: F_A against the tol-1e-9 run at the same N, for tol in TOLS (h in H_TOL, N in N_TOL): the
    tolerance part, bounded by C_TOL tol / h (C_TOL the largest measured err h / tol).
-4. ``elastic``: elastic clamps (symmetry none), (h, alpha, beta) in ELASTIC, odd N in N_ELASTIC.
-5. ``dense`` / ``sampled``: the sampling check above.
+5. ``dense``: the sampling check above.
 6. ``fit`` per regime (rigid clamp fed only to FREE_MARGIN x first contact, rigid clamp through point
-   contact, elastic clamp = the worst clamp per h and N): err - D/k = C(h) N^-p with p by least squares
-   of log(err - D/k) on log N over N >= FIT_MIN_N (one p, an intercept per h), and C(h) the upper
-   envelope max_N (err - D/k) N^p x sampling factor, so that the model bounds every measured point;
+   contact, elastic clamp = the worst clamp per h and N): the discretization error = C(h) N^-p with p
+   by least squares of its log on log N over N >= FIT_MIN_N (one p, an intercept per h), and C(h) the
+   upper envelope max_N err N^p x sampling factor, so that the model bounds every measured point;
    beyond the largest fitted N the slope is min(p, ORDER). rodsim/accuracy.py multiplies the model by
    its SAFETY margin.
 7. ``verify``: scenes not used in the fit (other h, other clamps, a free rigid run), resolved by the
@@ -57,9 +66,10 @@ TOL_REF_H = 1e-5       # solver.tol of the convergence runs = TOL_REF_H * h: its
 MAX_ITER = 100000      # per relaxation (unconverged steps are recorded, not hidden)
 H_RIGID = [0.01, 0.02, 0.05, 0.1, 0.2]
 N_RIGID = [17, 25, 51, 101, 201, 401, 801]
-RIGID_SPACING_H2 = 0.02   # rigid-clamp grid spacing (the error decays smoothly after first contact)
+GRID_SPACING_H2 = 0.02    # load-step spacing after the step at first contact (the error is smooth there)
 FREE_MARGIN = 0.99     # the free regime: feeds up to this fraction of the elastica's first contact
-PENALTY_K = (1e6, 3e6, 1e7)  # walls.stiffness of the penalty stage (the 1/k law, extrapolated to rigid walls)
+PENALTY_K = (1e6, 3e6, 1e7)  # walls.stiffness: every run at the two stiffest (extrapolated to rigid walls),
+PENALTY_N = 101              # at this N also at the softest (checks the 1/k law)
 H_TOL = [0.01, 0.05, 0.2]
 N_TOL = [51, 201]
 TOLS = [1e-3, 3e-4, 1e-4, 3e-5, 1e-5, 1e-6, 1e-7]
@@ -69,12 +79,11 @@ TOLS = [1e-3, 3e-4, 1e-4, 3e-5, 1e-5, 1e-6, 1e-7]
 ELASTIC = ([(0.05, a, b) for a, b in [(500.0, 20.0), (200.0, 50.0), (math.inf, 5.0), (1000.0, 10.0),
                                       (200.0, 5.0), (1e4, 1e3), (200.0, math.inf)]]
            + [(h, a, b) for h in (0.01, 0.02, 0.1, 0.2) for a, b in [(math.inf, 5.0), (200.0, 5.0)]])
-N_ELASTIC = [51, 101, 201, 401]
-STEPS_PER_SEGMENT = 6  # elastic-clamp grid: load steps per segment over 0 -> 2.8 h^2
-# the sampling check: the peaks between grid points (the elastic clamps' sawtooth, the steep rise after
-# first contact), from grids of spacing DENSE_SPACING_H2; the ratio corrects C of that clamp kind
-DENSE = [(0.05, math.inf, 5.0, 101), (0.05, math.inf, 5.0, 201), (0.05, math.inf, math.inf, 17),
-         (0.05, math.inf, math.inf, 51), (0.2, math.inf, math.inf, 51)]
+N_ELASTIC = [51, 101, 201, 401, 801]
+# the sampling check: the peaks between grid points (the steep rise after first contact), from grids of
+# spacing DENSE_SPACING_H2; the ratio corrects C of that clamp kind
+DENSE = [(0.05, math.inf, 5.0, 51), (0.05, math.inf, 5.0, 201), (0.05, 1000.0, 10.0, 51),
+         (0.05, math.inf, math.inf, 17), (0.05, math.inf, math.inf, 51), (0.2, math.inf, math.inf, 51)]
 ORDER = 2.0            # the scheme's order: beyond the largest fitted N no steeper slope is assumed
 DENSE_SPACING_H2 = 1e-3
 FIT_MIN_N = 51         # slopes from N >= this (the envelope C uses every N)
@@ -83,7 +92,7 @@ THEORY_RESIDUAL = 1e-9  # elastica states with a larger shooting residual are no
 VERIFY_SCENES = [(0.03, math.inf, math.inf, "mirror"), (0.15, math.inf, math.inf, "mirror"),
                  (0.07, math.inf, math.inf, "none"), (0.05, 300.0, 30.0, "none"), (0.03, 2000.0, 8.0, "none"),
                  (0.08, math.inf, 10.0, "none")]
-VERIFY_ACCURACY = {"rigid": [1e-2, 3e-3, 1e-3, 5e-4], "elastic": [1e-2, 5e-3]}
+VERIFY_ACCURACY = {"rigid": [1e-2, 3e-3, 1e-3, 8e-4], "elastic": [1e-2, 3e-3, 1e-3]}  # (floor ~7e-4)
 
 QUICK = dict(H_RIGID=[0.01, 0.05, 0.2], N_RIGID=[17, 25, 51, 101, 201], H_TOL=[0.05], N_TOL=[51],
              ELASTIC=[(0.05, math.inf, 5.0), (0.05, 500.0, 20.0)], N_ELASTIC=[51, 101],
@@ -110,9 +119,9 @@ def first_contact(h, alpha=math.inf, beta=math.inf):
     return next(t["dlA"] for t in th.transitions if t["event"] == "first_contact")
 
 
-def rigid_grid(h, feed_h2=FEED_H2, spacing_h2=RIGID_SPACING_H2, eps=1e-3):
-    """(feed, steps) of a uniform grid with a step at (1 + eps) x the elastica's first contact."""
-    d_c = first_contact(h) * (1.0 + eps)
+def contact_grid(h, alpha=math.inf, beta=math.inf, feed_h2=FEED_H2, spacing_h2=GRID_SPACING_H2, eps=1e-3):
+    """(feed, steps) of a uniform grid with a step at (1 + eps) x the elastica's first contact (of that clamp)."""
+    d_c = first_contact(h, alpha, beta) * (1.0 + eps)
     j = max(1, round(d_c / (spacing_h2 * h * h)))
     step = d_c / j
     steps = int(math.ceil(feed_h2 * h * h / step))
@@ -156,6 +165,7 @@ def run_case(case):
         "theory_unconverged_steps": int(bad.sum()), "theory_max_residual": th_residual,
     })
     if case.get("keep_FA"):
+        row["dlA"] = r.history["dlA"].tolist()
         row["FA"] = r.history["FA"].tolist()
         row["FA_theory"] = fa_th.tolist()      # (nan, written as NaN, where the elastica is not a reference)
     for key in ("accuracy", "resolved_tol", "symmetry", "predicted"):
@@ -169,28 +179,27 @@ def _case(kind, h, n, feed, steps, tol=None, k=K_REF, alpha=math.inf, beta=math.
     return dict(kind=kind, h=h, n=n, alpha=alpha, beta=beta, feed=feed, steps=steps, tol=tol, k=k, **extra)
 
 
-def elastic_grid(h, n):
-    return FEED_H2 * h * h, STEPS_PER_SEGMENT * n
+def _convergence(kind, h, n, alpha=math.inf, beta=math.inf):
+    """The runs of one convergence point: at the two stiffest PENALTY_K (at PENALTY_N all three)."""
+    ks = PENALTY_K if n == PENALTY_N else PENALTY_K[1:]
+    return [_case(kind, h, n, *contact_grid(h, alpha, beta), k=k, alpha=alpha, beta=beta, keep_FA=True) for k in ks]
 
 
 def measure(cfg, workers, cache=None):
     cases = []
     for h in cfg["H_RIGID"]:
-        feed, steps = rigid_grid(h)
-        cases += [_case("rigid", h, n, feed, steps) for n in cfg["N_RIGID"]]
-        cases += [_case("penalty", h, 101, feed, steps, k=k, keep_FA=True) for k in PENALTY_K]
+        for n in sorted(set(cfg["N_RIGID"]) | {PENALTY_N}):
+            cases += _convergence("rigid", h, n)
     for h in cfg["H_TOL"]:
-        feed, steps = rigid_grid(h, spacing_h2=0.05)
+        feed, steps = contact_grid(h, spacing_h2=0.05)
         for n in cfg["N_TOL"]:
             cases += [_case("tol", h, n, feed, steps, tol=t, keep_FA=True) for t in cfg["TOLS"] + [1e-9]]
-    for h, a, b, n in cfg["DENSE"]:
+    for h, a, b, n in cfg["DENSE"]:          # (compared with the K_REF convergence run of that h, clamp and N)
         steps = int(round(FEED_H2 / DENSE_SPACING_H2))
         cases.append(_case("dense", h, n, FEED_H2 * h * h, steps, alpha=a, beta=b))
-        if not (math.isinf(a) and math.isinf(b)):     # (rigid: the "rigid" row of that h and N)
-            cases.append(_case("sampled", h, n, *elastic_grid(h, n), alpha=a, beta=b))
     for h, a, b in cfg["ELASTIC"]:
-        for n in cfg["N_ELASTIC"]:
-            cases.append(_case("elastic", h, n, *elastic_grid(h, n), alpha=a, beta=b))
+        for n in sorted(set(cfg["N_ELASTIC"]) | {PENALTY_N}):
+            cases += _convergence("elastic", h, n, a, b)
     # the slow ones first, so that the pool stays busy
     cases.sort(key=lambda c: -c["n"] * c["steps"] * (1 if math.isinf(c["alpha"]) else 4))
     return _run_all(cases, workers, cache)
@@ -239,22 +248,51 @@ def _slope(ns, errs):
     return -float(np.polyfit(np.log(ns), np.log(errs), 1)[0])
 
 
-def _penalty(rows):
-    """D(h): the wall-penalty error is D / k. F_A is linear in 1/k (checked: the third stiffness), so the
-    two stiffest runs extrapolate to rigid walls (1/k = 0) step by step; D = max over steps of
-    |F_A(k) - F_A(inf)| / F_A,elastica * k at k = K_REF."""
-    out = {}
+def _split(rows):
+    """The convergence points (kind rigid or elastic; h, clamp, N): the K_REF run's row with the error
+    split into its discretization part at rigid walls, ``disc`` (F_A extrapolated to 1/k = 0 step by step
+    from the two stiffest PENALTY_K, F_A being linear in 1/k), and the penalty constant ``D`` = max over
+    steps of |F_A(k) - F_A,inf| / F_A,elastica * k at k = K_REF; at PENALTY_N also ``D_from_softest``, the
+    same from the softest stiffness (the check of the 1/k law)."""
     k_lo, k_mid, k_hi = PENALTY_K
-    for h in sorted({r["h"] for r in rows if r["kind"] == "penalty"}):
-        by_k = {r["k"]: r for r in rows if r["kind"] == "penalty" and r["h"] == h}
-        f_lo, f_mid, f_hi = (np.array(by_k[k]["FA"]) for k in PENALTY_K)
-        th = np.array(by_k[k_hi]["FA_theory"])
+    groups = {}
+    for r in rows:
+        if r["kind"] in ("rigid", "elastic"):
+            groups.setdefault((r["kind"], r["h"], r["alpha"], r["beta"], r["n"]), {})[r["k"]] = r
+    points = []
+    for (kind, h, a, b, n), by_k in groups.items():
+        f_mid, f_hi = (np.array(by_k[k]["FA"]) for k in (k_mid, k_hi))
+        th = np.array(by_k[k_hi]["FA_theory"], dtype=float)
         f_inf = f_hi + (f_hi - f_mid) * (1 / k_hi) / (1 / k_mid - 1 / k_hi)
-        d_hi = float(np.nanmax(np.abs(f_hi - f_inf) / th) * k_hi)
-        d_lo = float(np.nanmax(np.abs(f_lo - f_inf) / th) * k_lo)
-        out[h] = {"D": d_hi, "D_from_softest": d_lo, f"err_at_{K_REF:g}": d_hi / K_REF,
-                  "max_penetration_h": by_k[K_REF]["max_penetration_h"],
-                  "unconverged_steps": sum(by_k[k]["unconverged_steps"] for k in by_k)}
+        disc = np.abs(f_inf / th - 1.0)
+        i = int(np.nanargmax(disc))
+        point = {key: by_k[k_hi][key] for key in ("kind", "h", "n", "alpha", "beta", "steps", "err", "err_free",
+                                                   "worst_dlA_h2", "max_penetration_h", "patterns")}
+        point.update(disc=float(disc[i]), disc_worst_dlA_h2=by_k[k_hi]["dlA"][i] / h / h,
+                     D=float(np.nanmax(np.abs(f_hi - f_inf) / th) * k_hi),
+                     unconverged_steps=sum(r["unconverged_steps"] for r in by_k.values()),
+                     theory_unconverged_steps=by_k[k_hi]["theory_unconverged_steps"],
+                     theory_max_residual=by_k[k_hi]["theory_max_residual"])
+        if k_lo in by_k:
+            point["D_from_softest"] = float(np.nanmax(np.abs(np.array(by_k[k_lo]["FA"]) - f_inf) / th) * k_lo)
+        points.append(point)
+    return sorted(points, key=lambda q: (q["kind"], q["h"], q["alpha"], q["beta"], q["n"]))
+
+
+def _penalty(points):
+    """D(h): the largest penalty constant at h over every N and clamp (the rigid clamp's, in practice),
+    with the elastic clamps' range and the 1/k check of the rigid clamp at PENALTY_N."""
+    out = {}
+    for h in sorted({q["h"] for q in points}):
+        at_h = [q for q in points if q["h"] == h]
+        rigid = [q for q in at_h if q["kind"] == "rigid"]
+        elastic = [q for q in at_h if q["kind"] == "elastic"]
+        ref = next(q for q in rigid if q["n"] == PENALTY_N)
+        d = max(q["D"] for q in at_h)
+        out[h] = {"D": d, "D_rigid_by_n": {q["n"]: q["D"] for q in rigid},
+                  "D_elastic": [min(q["D"] for q in elastic), max(q["D"] for q in elastic)] if elastic else None,
+                  "D_at_penalty_n": ref["D"], "D_from_softest": ref["D_from_softest"], f"err_at_{K_REF:g}": d / K_REF,
+                  "max_penetration_h": ref["max_penetration_h"]}
     return out
 
 
@@ -275,15 +313,15 @@ def _tol(rows):
     return out
 
 
-def _regime(points, penalty_of_h, label, factor=lambda n: 1.0):
-    """points: list of (h, n, err). err - D(h)/K_REF fitted as C(h) N^-p: one p for all h (least squares
-    with a free intercept per h, N >= FIT_MIN_N), C(h) the upper envelope over every N of the errors
-    times ``factor(N)`` (the sampling correction: peaks between the load steps of the grid). Beyond the largest fitted N the slope is min(p, ORDER): a fitted slope
-    steeper than the scheme's order is pre-asymptotic and would extrapolate optimistically."""
+def _regime(points, label, factor=lambda n: 1.0):
+    """points: list of (h, n, err), err the discretization error, fitted as C(h) N^-p: one p for all h
+    (least squares with a free intercept per h, N >= FIT_MIN_N), C(h) the upper envelope over every N of
+    the errors times ``factor(N)`` (the sampling correction: peaks between the load steps of the grid).
+    Beyond the largest fitted N the slope is min(p, ORDER): a fitted slope steeper than the scheme's order
+    is pre-asymptotic and would extrapolate optimistically."""
     hs = sorted({h for h, _, _ in points})
-    disc = [(h, n, e - penalty_of_h(h) / K_REF) for h, n, e in points]
     X, y = [], []
-    for h, n, d in disc:
+    for h, n, d in points:
         if n >= FIT_MIN_N and d > 0:
             X.append([-math.log(n)] + [1.0 if h == hh else 0.0 for hh in hs])
             y.append(math.log(d))
@@ -292,7 +330,7 @@ def _regime(points, penalty_of_h, label, factor=lambda n: 1.0):
     p = round(p_fit, 2)                        # shipped with 2 decimals
     table = {}
     for h in hs:
-        pts = sorted((n, d) for hh, n, d in disc if hh == h)
+        pts = sorted((n, d) for hh, n, d in points if hh == h)
         ns = [n for n, d in pts if n >= FIT_MIN_N and d > 0]
         ds = [d for n, d in pts if n >= FIT_MIN_N and d > 0]
         table[h] = {"C": max(factor(n) * d * n ** p for n, d in pts if d > 0),
@@ -304,12 +342,20 @@ def _regime(points, penalty_of_h, label, factor=lambda n: 1.0):
             "C": table}
 
 
+def _model_over_measured(reg, measured, penalty_of_h):
+    """[min, max] over (h, n, err) of the fitted model (before SAFETY) at K_REF over the measured error:
+    >= 1 by construction; how much larger shows what the sum of two maxima at different steps costs."""
+    ratios = [(reg["C"][h]["C"] * n ** -reg["p"] + penalty_of_h(h) / K_REF) / e for h, n, e in measured if e > 0]
+    return [min(ratios), max(ratios)]
+
+
 def fit(rows):
-    pen = _penalty(rows)
-    d_of_h = lambda h: pen[h]["D"] if h in pen else max(v["D"] for v in pen.values())
-    rigid = [r for r in rows if r["kind"] == "rigid"]
+    points = _split(rows)
+    pen = _penalty(points)
+    d_of_h = lambda h: pen[h]["D"]
+    rigid = [q for q in points if q["kind"] == "rigid"]
     dense = {(r["h"], r["alpha"], r["beta"], r["n"]): r["err"] for r in rows if r["kind"] == "dense"}
-    sampled = {(r["h"], r["alpha"], r["beta"], r["n"]): r["err"] for r in rows if r["kind"] in ("sampled", "rigid")}
+    sampled = {(q["h"], q["alpha"], q["beta"], q["n"]): q["err"] for q in points}
     sampling = {key: dense[key] / sampled[key] for key in dense}
 
     def factor(rigid):
@@ -323,23 +369,30 @@ def fit(rows):
             return lambda n: 1.0
         return lambda n: by_n[max([m for m in by_n if m <= n] or [min(by_n)])]
     rigid_factor, elastic_factor = factor(True), factor(False)
-    contact = _regime([(r["h"], r["n"], r["err"]) for r in rigid], d_of_h, "rigid clamp, through point contact",
+    contact = _regime([(q["h"], q["n"], q["disc"]) for q in rigid], "rigid clamp, through point contact",
                       factor=rigid_factor)
-    free = _regime([(r["h"], r["n"], r["err_free"]) for r in rigid], lambda h: 0.0,
+    contact["model_over_measured"] = _model_over_measured(contact, [(q["h"], q["n"], q["err"]) for q in rigid], d_of_h)
+    free = _regime([(q["h"], q["n"], q["err_free"]) for q in rigid],
                    f"rigid clamp, free buckling (feed <= {FREE_MARGIN} x first contact)")
-    el = [r for r in rows if r["kind"] == "elastic"]
-    # per h the worst clamp at each N
-    worst = {}
-    for r in el:
-        key = (r["h"], r["n"])
-        worst[key] = max(worst.get(key, 0.0), r["err"])
-    elastic = _regime([(h, n, e) for (h, n), e in worst.items()], d_of_h, "elastic clamp (worst clamp per h)",
+    free["model_over_measured"] = _model_over_measured(free, [(q["h"], q["n"], q["err_free"]) for q in rigid],
+                                                       lambda h: 0.0)
+    # per h and N the worst clamp (discretization part; the penalty part is bounded by the rigid clamp's D)
+    worst, worst_err = {}, {}
+    for q in points:
+        if q["kind"] == "elastic":
+            key = (q["h"], q["n"])
+            worst[key] = max(worst.get(key, 0.0), q["disc"])
+            worst_err[key] = max(worst_err.get(key, 0.0), q["err"])
+    elastic = _regime([(h, n, d) for (h, n), d in worst.items()], "elastic clamp (worst clamp per h)",
                       factor=elastic_factor)
+    elastic["model_over_measured"] = _model_over_measured(elastic, [(h, n, e) for (h, n), e in worst_err.items()],
+                                                          d_of_h)
     tol = _tol(rows)
-    first = {h: first_contact(h) / h / h for h in sorted({r["h"] for r in rigid})}
+    first = {h: first_contact(h) / h / h for h in sorted({q["h"] for q in rigid})}
     return {"penalty": {str(h): v for h, v in pen.items()}, "rigid_contact": contact, "rigid_free": free,
-            "elastic": elastic, "sampling_dense_over_grid": {str(k): v for k, v in sampling.items()}, "tol": tol, "C_TOL": max(t["c"] for t in tol),
-            "first_contact_h2": {str(h): v for h, v in first.items()}}
+            "elastic": elastic, "points": points,
+            "sampling_dense_over_grid": {str(k): v for k, v in sampling.items()}, "tol": tol,
+            "C_TOL": max(t["c"] for t in tol), "first_contact_h2": {str(h): v for h, v in first.items()}}
 
 
 # ----------------------------------------------------------------------------- verification
@@ -352,8 +405,7 @@ def verify(cfg, workers):
         for e in cfg["VERIFY_ACCURACY"]["rigid" if rigid else "elastic"]:
             base = rodsim.Scene(channel=rodsim.Channel(h), clamp=rodsim.Clamp(alpha=a, beta=b),
                                 solver=rodsim.Solver(accuracy=e, symmetry=symmetry))
-            n = accuracy.resolve(base).rod.segments
-            feed, steps = rigid_grid(h) if rigid else elastic_grid(h, n)
+            feed, steps = contact_grid(h, a, b)
             scene = accuracy.resolve(base.with_(**{"loading.feed": feed, "loading.steps": steps,
                                                    "loading.unload": False}))
             cases.append(_case("verify", h, scene.rod.segments, feed, steps, tol=scene.solver.tol,
@@ -462,34 +514,41 @@ def _measure_and_fit(cfg, args):
     t_measure = time.perf_counter() - t0
     result = fit(rows)
 
-    print(f"F_A error against the elastica, frictionless, 0 -> {FEED_H2} h^2, walls.stiffness {K_REF:g}, tol {TOL_REF_H:g} h")
-    print(f"\nrigid clamp (mirror): max error [up to {FREE_MARGIN} x first contact | whole curve], worst Delta_lA/h^2, solve s")
+    points = result["points"]
+    print(f"F_A error against the elastica, frictionless, 0 -> {FEED_H2} h^2, tol {TOL_REF_H:g} h; a load step at "
+          f"1.001 x first contact, then {GRID_SPACING_H2:g} h^2")
+    print(f"\nrigid clamp (mirror): max error [up to {FREE_MARGIN} x first contact | whole curve at walls.stiffness "
+          f"{K_REF:g} | discretization part (rigid walls)], where (Delta_lA/h^2)")
     for h in cfg["H_RIGID"]:
-        rs = sorted((r for r in rows if r["kind"] == "rigid" and r["h"] == h), key=lambda r: r["n"])
-        print(f"  h = {h:<5} " + "  ".join(f"N={r['n']}: {r['err_free']:.2e} | {r['err']:.2e} "
-                                           f"@{r['worst_dlA_h2']:.3f} ({r['solve_s']:.2f} s"
-                                           f"{', %d unconv' % r['unconverged_steps'] if r['unconverged_steps'] else ''})"
-                                           for r in rs))
-    print("\nwall penalty: error = D / walls.stiffness")
+        qs = [q for q in points if q["kind"] == "rigid" and q["h"] == h]
+        print(f"  h = {h:<5} " + "  ".join(f"N={q['n']}: {q['err_free']:.2e} | {q['err']:.2e} @{q['worst_dlA_h2']:.3f} "
+                                           f"| {q['disc']:.2e} @{q['disc_worst_dlA_h2']:.3f}"
+                                           f"{' (%d unconv)' % q['unconverged_steps'] if q['unconverged_steps'] else ''}"
+                                           for q in qs))
+    print(f"\nelastic clamps (symmetry none): max error [at walls.stiffness {K_REF:g} | discretization part], "
+          f"where (Delta_lA/h^2); penalty constant D")
+    for h, a, b in cfg["ELASTIC"]:
+        qs = [q for q in points if q["kind"] == "elastic" and q["h"] == h and q["alpha"] == a and q["beta"] == b]
+        print(f"  h = {h:<5} alpha = {a:<7g} beta = {b:<5g} " + "  ".join(
+            f"N={q['n']}: {q['err']:.2e} @{q['worst_dlA_h2']:.3f} | {q['disc']:.2e} @{q['disc_worst_dlA_h2']:.3f}"
+            + (f" ({q['unconverged_steps']} unconv)" if q['unconverged_steps'] else "") for q in qs)
+            + f"; D = {min(q['D'] for q in qs):.4g}..{max(q['D'] for q in qs):.4g}"
+            + f"; patterns {sorted(set(sum((q['patterns'] for q in qs), [])))}"
+            + (f"; elastica unconverged at {qs[0]['theory_unconverged_steps']} of {qs[0]['steps']} steps"
+               f" (residual up to {qs[0]['theory_max_residual']:.1e}), left out" if qs[0]["theory_unconverged_steps"] else ""))
+    print("\nwall penalty: error = D / walls.stiffness, D the largest over N and clamps")
     for h, v in result["penalty"].items():
-        print(f"  h = {h:<5} D = {v['D']:.4g} (from k = {PENALTY_K[0]:g}: {v['D_from_softest']:.4g}); "
-              f"at {K_REF:g}: {v[f'err_at_{K_REF:g}']:.2e}, penetration {v['max_penetration_h']:.1e} h")
+        el = v["D_elastic"]
+        print(f"  h = {h:<5} D = {v['D']:.4g} (rigid clamp by N: " + ", ".join(f"{n}: {d:.4g}" for n, d in v["D_rigid_by_n"].items())
+              + f"; from k = {PENALTY_K[0]:g} at N = {PENALTY_N}: {v['D_from_softest']:.4g}"
+              + (f"; elastic clamps {el[0]:.4g}..{el[1]:.4g}" if el else "")
+              + f"); at {K_REF:g}: {v[f'err_at_{K_REF:g}']:.2e}, penetration {v['max_penetration_h']:.1e} h")
     print("\ntolerance: max |F_A(tol) - F_A(1e-9)| / F_A,elastica   (c = err h / tol)")
     for t in result["tol"]:
         print(f"  h = {t['h']:<5} N = {t['n']:<4} tol {t['tol']:.0e}: {t['err_tol']:.2e}  c = {t['c']:.2e}  "
               f"{t['iterations_per_step']:.0f} it/step, {t['solve_s']:.3f} s")
-    print("\nelastic clamps (symmetry none, %d load steps per segment): max error, worst Delta_lA/h^2" % STEPS_PER_SEGMENT)
-    for h, a, b in cfg["ELASTIC"]:
-        rs = sorted((r for r in rows if r["kind"] == "elastic" and r["h"] == h and r["alpha"] == a and r["beta"] == b),
-                    key=lambda r: r["n"])
-        print(f"  h = {h:<5} alpha = {a:<7g} beta = {b:<5g} " + "  ".join(
-            f"N={r['n']}: {r['err']:.2e} @{r['worst_dlA_h2']:.3f}" + (f" ({r['unconverged_steps']} unconv)" if r['unconverged_steps'] else "")
-            for r in rs) + f"   patterns {sorted(set(sum((r['patterns'] for r in rs), [])))}"
-            + (f"; elastica unconverged at {rs[0]['theory_unconverged_steps']} of {rs[0]['steps']} steps"
-               f" (residual up to {rs[0]['theory_max_residual']:.1e}), left out" if rs[0]["theory_unconverged_steps"] else ""))
-    print("\nsampling: max error on a %g h^2 grid / on the fit's grid (elastic: %d steps per segment; rigid: "
-          "a step at 1.001 x first contact, %g h^2 spacing): %s"
-          % (DENSE_SPACING_H2, STEPS_PER_SEGMENT, RIGID_SPACING_H2, result["sampling_dense_over_grid"]))
+    print("\nsampling: max error on a %g h^2 grid / on the fit's grid: %s"
+          % (DENSE_SPACING_H2, result["sampling_dense_over_grid"]))
     for key in ("rigid_free", "rigid_contact", "elastic"):
         reg = result[key]
         print(f"\nfit {reg['regime']}: p = {reg['p']} (least squares {reg['p_fit']:.3f}, N >= {FIT_MIN_N}; "
@@ -498,14 +557,17 @@ def _measure_and_fit(cfg, args):
               + ", ".join(f"{n}: {v:.3f}" for n, v in reg["sampling_factor"].items()) + ") [least squares], slope at this h:")
         for h, v in reg["C"].items():
             print(f"  h = {h:<5} C = {v['C']:.4g} [{v['C_lsq']:.4g}]  p_h = {v['p_this_h'] and round(v['p_this_h'], 3)}")
+        print(f"  model (C N^-p + D/k, before SAFETY) / measured error at walls.stiffness {K_REF:g}: "
+              f"{reg['model_over_measured'][0]:.2f}..{reg['model_over_measured'][1]:.2f}")
     print(f"\nC_TOL = {result['C_TOL']:.4g}")
     print("\nconstants for rodsim/accuracy.py (rounded up):\n" + _constants_text(result))
 
     out = {"description": __doc__.split("\n\n")[0], "quick": args.quick, "feed_h2": FEED_H2, "k_ref": K_REF,
-           "tol_ref_over_h": TOL_REF_H, "fit_min_n": FIT_MIN_N, "steps_per_segment_elastic": STEPS_PER_SEGMENT,
+           "tol_ref_over_h": TOL_REF_H, "fit_min_n": FIT_MIN_N, "grid_spacing_h2": GRID_SPACING_H2,
+           "penalty_k": PENALTY_K,
            "machine": {"python": platform.python_version(), "platform": platform.platform(), "cpus": os.cpu_count()},
            "fit": result, "constants_text": _constants_text(result),
-           "rows": [{k: v for k, v in r.items() if k not in ("FA", "FA_theory")} for r in rows],
+           "rows": [{k: v for k, v in r.items() if k not in ("dlA", "FA", "FA_theory")} for r in rows],
            "measure_wall_s": t_measure}
     return out, result
 

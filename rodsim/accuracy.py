@@ -4,7 +4,7 @@ A scene with ``[solver] accuracy = e`` (0 < e < 1; 0, the default, turns it off)
 :func:`resolve`: it sets ``rod.segments`` and ``solver.tol`` (replacing the values the scene gives),
 and ``contact.line_length`` where the segment count needs it (at least 1.5 segments, the rule of
 :class:`~rodsim.scene.Scene`), to the cheapest resolution the error model says meets ``e``: the
-fewest segments (odd, so that no node sits at mid-span, README: branches) and the loosest tolerance
+fewest segments (odd: the segment counts the model was fitted on) and the loosest tolerance
 (at most MAX_TOL) whose own error stays within TOL_SHARE of ``e``. ``rodsim.load_scenario`` and
 ``rodsim.simulate`` apply it, so a run's ``summary.json`` holds the resolved values
 (``scenario.rod.segments``, ``scenario.solver.tol``, ``scene.segments``) next to the request
@@ -23,12 +23,15 @@ max over the load steps of |F_A / F_A,elastica - 1| <= e, F_A,elastica being the
   fitted at h = 0.01, 0.02, 0.05, 0.1, 0.2 and N = 17..801;
 * an elastic clamp with alpha >= 200 and beta >= 5: fitted on (alpha, beta) = (500, 20), (200, 50),
   (inf, 5), (1000, 10), (200, 5), (1e4, 1e3), (200, inf) at h = 0.05 and on (inf, 5), (200, 5) at
-  h = 0.01, 0.02, 0.1, 0.2, N = 51..401. The model is the worst of these clamps, (inf, 5): its
-  off-centre contact rolls from node to node and F_A carries a sawtooth, so the error falls only as
-  N^-1.2 and an accuracy takes 3-5 times the segments of a rigid clamp; other clamps come out
-  2-10x more accurate than requested;
-* any ``walls.stiffness`` (its error D/k is linear in 1/k, fitted for 1e6 <= k <= 1e7) and any
-  tolerance (its error C_TOL tol / h, fitted for 1e-7 <= tol <= 1e-3).
+  h = 0.01, 0.02, 0.1, 0.2, N = 51..801. The model is the worst of these clamps, (inf, 5). Its error
+  falls as N^-2, as the rigid clamp's: the contact acts at the extremum of the rod's fillet curve and
+  moves continuously along the rod (rodsim/kernels/forces.py: walls), so F_A is smooth along the
+  curve (the former node contact rolled from node to node, F_A carried a sawtooth and the error fell
+  only as N^-1.2). (inf, 5) comes out 1.1x the rigid clamp's error, so an accuracy takes about 5% more
+  segments than with a rigid clamp; the other clamps' discretization errors are 1.4-10x smaller;
+* any ``walls.stiffness`` (F_A is linear in 1/k, checked for 1e6 <= k <= 1e7: the error is at most its
+  part at rigid walls plus D/k) and any tolerance (its error C_TOL tol / h, fitted for
+  1e-7 <= tol <= 1e-3).
 
 Not covered (the same resolution is applied, but nothing is promised; the error there may behave
 differently): wall friction (mu1 > 0: friction history, stick-slip), line contact, secondary
@@ -44,18 +47,30 @@ with N = rod.segments and (C(h), p) for the scene's :func:`regime`:
 * ``rigid_free``: rigid clamp fed no further than FREE_MARGIN x the elastica's first contact (free
   buckling only, no wall penalty): p = 2, C = 3.3;
 * ``rigid_contact``: rigid clamp through point contact. The error peaks just after first contact,
-  where F_A(Delta_lA) is steep. With the penalty part taken out the fitted order is 2.18 over
-  N = 51..801 (2.0 between 401 and 801, the scheme's order, used beyond 801), C = 117..136; the
-  penalty part, 1.6e-4..2.1e-4 at the default stiffness, does not fall with N. (The order 1.74 of the
-  README's convergence table is that of their sum, on a grid that misses the peak.)
-* ``elastic``: any finite alpha or beta: p = 1.21, C = 5.1..5.7.
+  where F_A(Delta_lA) is steep. Its discretization part (F_A extrapolated to rigid walls, 1/k = 0,
+  from runs at two wall stiffnesses) falls as N^-2 (least squares 1.997 over N = 51..801, the scheme's
+  order), C = 53..58. The penalty part, 3.2e-4..4.2e-4 at the default stiffness, does not fall with N
+  and peaks later in point contact, not where the discretization part does, so the model (their sum)
+  is 1.03-1.29x the measured error. It is twice the former node contact's: the mirror-symmetric
+  contact is one fillet extremum (the level middle segment, two nodes of weight 1/2), one spring,
+  where it was two touching nodes (penetration 4.9e-5 h against 2.4e-5 h). (The former order 2.18
+  came from fitting the error less D/k, which underestimates the discretization part where the two
+  are of one size; the order 1.71 of the README's convergence table is that of their sum, on a grid
+  that misses the peak.)
+* ``elastic``: any finite alpha or beta: p = 2 (least squares 2.001 over N = 51..801), C = 59..66.
+  Its penalty part is the rigid clamp's D, the largest of any clamp (an elastic clamp's D is
+  0.02-0.84 of it, growing toward it as the clamp stiffens), so where the penalty part dominates
+  (N >= 401) the model is up to 1.9x the worst measured clamp's error (1.5x at h = 0.05, where the
+  nearly rigid clamp (1e4, 1e3) was measured).
 
-C(h) is the upper envelope of the measured errors (less D/k) times N^p, per fitted h, corrected for
-peaks between load steps (measured on 0.001 h^2 grids: factors 1.007..1.086); between fitted h the
-larger neighbour is used. SAFETY = 1.5 covers interpolation in h and N and clamps between the fitted
-ones; on held-out scenes (h = 0.03, 0.07, 0.15 rigid; three other elastic clamps) the measured error
-was 0.54-0.62 of the request (rigid) and 0.11-0.55 (elastic). The wall penalty sets the finest
-reachable accuracy: about 3.5e-4 at the default walls.stiffness 1e7 (:func:`smallest_accuracy`).
+C(h) is the upper envelope of the measured discretization errors times N^p, per fitted h, corrected
+for peaks between load steps (measured on 0.001 h^2 grids: factors 1.002..1.058 rigid, up to 1.017
+elastic); between fitted h the larger neighbour is used. D(h) is the largest measured over N and
+clamps (it grows with N by 29% from N = 17 to 101, by 0.7% from 101 to 801). SAFETY = 1.5 covers
+interpolation in h and N and clamps between the fitted ones; on held-out scenes (h = 0.03, 0.07, 0.15
+rigid; three other elastic clamps) the measured error was 0.46-0.60 of the request (rigid) and
+0.05-0.66 (elastic). The wall penalty sets the finest reachable accuracy: about 7e-4 at the default
+walls.stiffness 1e7 (5.5e-4 at h = 0.2; :func:`smallest_accuracy`), twice the node contact's 3.5e-4.
 """
 from __future__ import annotations
 
@@ -66,15 +81,16 @@ from .scene import MAX_SEGMENTS, MIN_SEGMENTS, MAX_TOL, Contact, Scene
 
 # ---- fitted by benchmarks/accuracy_model.py (python benchmarks/accuracy_model.py); its data and
 # ---- fit: benchmarks/results/accuracy_model.json. Constants rounded up from the fit, p to 2 decimals.
-# (p, ((h, C), ...), n_max, p_beyond): relative F_A error (max over the load curve) without the wall
-# penalty = C(h) N^-p up to the largest fitted segment count n_max, falling as N^-p_beyond beyond it
+# (p, ((h, C), ...), n_max, p_beyond): relative F_A error (max over the load curve) at rigid walls (the
+# discretization part) = C(h) N^-p up to the largest fitted segment count n_max, as N^-p_beyond beyond it
 RIGID_FREE = (2.0, ((0.01, 3.29), (0.02, 3.29), (0.05, 3.29), (0.1, 3.3), (0.2, 3.3)), 801, 2.0)
-RIGID_CONTACT = (2.18, ((0.01, 118.0), (0.02, 118.0), (0.05, 119.0), (0.1, 122.0), (0.2, 136.0)), 801, 2.0)
-ELASTIC = (1.21, ((0.01, 5.15), (0.02, 5.36), (0.05, 5.09), (0.1, 5.19), (0.2, 5.65)), 401, 1.21)
-# ((h, D), ...): the wall-penalty error D(h) / walls.stiffness (with wall contact)
-PENALTY_D = ((0.01, 2090.0), (0.02, 2090.0), (0.05, 2050.0), (0.1, 1950.0), (0.2, 1610.0))
+RIGID_CONTACT = (2.0, ((0.01, 53.0), (0.02, 53.2), (0.05, 53.4), (0.1, 54.4), (0.2, 58.3)), 801, 2.0)
+ELASTIC = (2.0, ((0.01, 58.7), (0.02, 58.7), (0.05, 59.0), (0.1, 60.3), (0.2, 65.5)), 801, 2.0)
+# ((h, D), ...): the wall-penalty error D(h) / walls.stiffness (with wall contact; the rigid clamp's, the
+# largest of any clamp)
+PENALTY_D = ((0.01, 4200.0), (0.02, 4190.0), (0.05, 4130.0), (0.1, 3910.0), (0.2, 3230.0))
 # the tolerance error: C_TOL * solver.tol / h
-C_TOL = 0.0148
+C_TOL = 0.018
 # ((h, Delta_lA / h^2 at the elastica's first contact, rigid clamp), ...): rounded down
 FIRST_CONTACT_H2 = ((0.01, 2.4671), (0.02, 2.4664), (0.05, 2.4617), (0.1, 2.4449), (0.2, 2.3822))
 # ---- choices
@@ -181,7 +197,7 @@ def plan(scene: Scene) -> dict:
             f"{smallest_accuracy(scene):.2g}, or raise walls.stiffness (the relaxation then needs many more "
             f"iterations)")
     n = max(MIN_SEGMENTS, math.ceil(_segments_for(name, h, budget / SAFETY) - 1e-9))
-    n += 1 - n % 2                                      # odd: no node at mid-span
+    n += 1 - n % 2                                      # odd, as the fitted segment counts
     if n > MAX_SEGMENTS:
         raise ScenarioError(
             f"solver.accuracy={e:g} needs rod.segments={n} at channel.h={h:g} ({name.replace('_', ' ')} model), "

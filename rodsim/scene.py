@@ -244,8 +244,7 @@ class Scene:
 
     def __post_init__(self):
         n, h = self.rod.segments, self.channel.h
-        ds = 1.0 / n
-        if MIN_LINE_SEGMENTS * ds > self.contact.line_length:
+        if MIN_LINE_SEGMENTS / n > self.contact.line_length:   # the expression of Contact.for_segments
             need = math.ceil(MIN_LINE_SEGMENTS / self.contact.line_length)
             raise ScenarioError(
                 f"rod.segments={n} too few to resolve contact.line_length={self.contact.line_length}: "

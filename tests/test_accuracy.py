@@ -1,9 +1,9 @@
 """solver.accuracy (rodsim.accuracy): a resolved scene meets the requested F_A error against the exact
 elastica (rodsim.theory, independent of the simulator), and bad requests are named.
 
-The load curves run frictionless with a rigid clamp through free buckling, first contact and point
-contact (to 2.5 h^2), with a load step just after the elastica's first contact, where the F_A error of
-the discrete rod peaks (benchmarks/accuracy_model.py).
+The load curves run frictionless with a rigid (or an elastic) clamp through free buckling, first contact
+and point contact (to 2.5 h^2), with a load step just after the elastica's first contact, where the F_A
+error of the discrete rod peaks (benchmarks/accuracy_model.py).
 """
 import json
 import math
@@ -21,14 +21,14 @@ from conftest import SCENARIOS
 FEED_H2 = 2.5
 
 
-def _first_contact(h):
-    th = elastica_curve(h, [1e-3 * h * h])
+def _first_contact(h, alpha=math.inf, beta=math.inf):
+    th = elastica_curve(h, [1e-3 * h * h], alpha=alpha, beta=beta)
     return next(t["dlA"] for t in th.transitions if t["event"] == "first_contact")
 
 
-def _loading(h, spacing_h2=0.05):
+def _loading(h, spacing_h2=0.05, alpha=math.inf, beta=math.inf):
     """Equal load steps to about FEED_H2 h^2, one of them at 1.001 x the elastica's first contact."""
-    d = 1.001 * _first_contact(h)
+    d = 1.001 * _first_contact(h, alpha, beta)
     step = d / max(1, round(d / (spacing_h2 * h * h)))
     steps = math.ceil(FEED_H2 * h * h / step)
     return rodsim.Loading(feed=steps * step, steps=steps, unload=False)
@@ -58,29 +58,33 @@ def test_resolved_scene_meets_the_requested_accuracy(h, e, symmetry):
     assert r.summary()["scenario"]["solver"]["accuracy"] == e
 
 
-def test_elastic_clamp_meets_the_requested_accuracy():
-    """scenarios/elastic_clamp.toml's clamp (alpha = 1000, beta = 10): the off-centre contact rolls from
-    node to node, so the load steps are dense (5 per segment of the resolved rod) to catch F_A's sawtooth."""
+@pytest.mark.parametrize("alpha, beta, model_clamp", [(1000.0, 10.0, False), (math.inf, 5.0, True)])
+def test_elastic_clamp_meets_the_requested_accuracy(alpha, beta, model_clamp):
+    """scenarios/elastic_clamp.toml's clamp (alpha = 1000, beta = 10), and (inf, 5), the worst fitted clamp
+    that sets the elastic model: for it the model must not over-resolve either. The off-centre contact
+    moves continuously along the rod, so F_A is smooth; as for the rigid clamp, a load step just after the
+    elastica's first contact catches the peak of the error."""
     h, e = 0.05, 1e-2
-    requested = rodsim.Scene(channel=rodsim.Channel(h), clamp=rodsim.Clamp(alpha=1000.0, beta=10.0),
-                             solver=rodsim.Solver(accuracy=e))
-    n = accuracy.resolve(requested).rod.segments
-    scene = accuracy.resolve(requested.with_(**{"loading.feed": FEED_H2 * h * h, "loading.steps": 5 * n,
-                                                "loading.unload": False}))
+    requested = rodsim.Scene(channel=rodsim.Channel(h), clamp=rodsim.Clamp(alpha=alpha, beta=beta),
+                             loading=_loading(h, alpha=alpha, beta=beta), solver=rodsim.Solver(accuracy=e))
+    scene = accuracy.resolve(requested)
     r = rodsim.simulate(scene)
-    th = elastica_curve(h, r.history["dlA"], alpha=1000.0, beta=10.0)
+    th = elastica_curve(h, r.history["dlA"], alpha=alpha, beta=beta)
     err = np.abs(r.history["FA"] / th.FA - 1.0)
-    print(f"elastic clamp, accuracy {e:g}: N = {scene.rod.segments}, max F_A error {err.max():.2e}")
-    assert accuracy.regime(scene) == "elastic" and scene.rod.segments == n
+    print(f"elastic clamp ({alpha:g}, {beta:g}), accuracy {e:g}: N = {scene.rod.segments}, max F_A error "
+          f"{err.max():.2e} at {r.history['dlA'][np.argmax(err)] / h**2:.3f} h^2, model {accuracy.predicted_error(scene):.2e}")
+    assert accuracy.regime(scene) == "elastic"
     assert np.all(th.residual < 1e-9)                       # the elastica is a reference at every step
     assert "rolling_point" in set(r.history["pattern"])
     assert err.max() <= e
+    if model_clamp:
+        assert err.max() > e / 4
 
 
 def test_finer_request_takes_more_segments_and_resolving_is_idempotent():
     h = 0.05
     counts = []
-    for e in (3e-2, 1e-2, 3e-3, 1e-3, 5e-4):
+    for e in (3e-2, 1e-2, 3e-3, 1e-3, 8e-4):           # (the wall penalty's floor: about 7e-4)
         scene = accuracy.resolve(_requested(h, e))
         assert accuracy.resolve(scene) == scene
         assert scene.rod.segments % 2 == 1 and scene.rod.segments >= rodsim.scene.MIN_SEGMENTS
