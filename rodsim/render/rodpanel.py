@@ -123,10 +123,11 @@ class RodPanel:
         s, h = self.data.shapes, self.h
         x, y = s["x"][i], s["y"][i]
         self.rod.set_data(x, y)
-        contact = s["wall"][i] != 0
+        contact = s["normal_force"][i] > 0        # (a dip between two contacts carries a negative correction)
         slip = contact & s["slipping"][i]
-        self.rolling.set_data(x[contact & ~slip], y[contact & ~slip])
-        self.sliding.set_data(x[slip], y[slip])
+        xc, yc = s["contact_x"][i], s["wall"][i] * h   # where the contact forces act: on the wall
+        self.rolling.set_data(xc[contact & ~slip], yc[contact & ~slip])
+        self.sliding.set_data(xc[slip], yc[slip])
 
         xB, yB, theta = x[-1], y[-1], float(s["theta_B"][i])
         stub_length = PAD_LENGTH + max(float(self.data.history["dlB"][i]), 0.0)
