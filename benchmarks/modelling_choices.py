@@ -18,7 +18,10 @@ Scenes.
 Choices.
 1. Wall penalty stiffness ``walls.stiffness`` (1e4 .. 1e10) at several segment counts: error against the
    elastica, penetration, cost. The limit k -> inf is extrapolated per load step from the two stiffest
-   converged runs (Richardson on F_A(k) = F_inf - c/k; the penetration is exactly proportional to 1/k).
+   converged runs (Richardson on F_A(k) = F_inf - c/k). Penetration: of the rod's smooth curve (the
+   fillet extrema the penalty acts on, recomputed from the shapes; exactly proportional to 1/k), and
+   the solver's ``max_penetration`` (node heights: at a node-centred apex it adds the corner's height
+   above the fillet, ~ds^2, independent of k).
    The penalty's own error is |F_A(k) / F_inf - 1|; it "stops mattering" at a segment count once it
    changes that count's error by less than NEGLIGIBLE (10%). Runs keep ``allow_unconverged = true`` so
    that a stiffness the relaxation cannot handle shows as unconverged steps rather than a crash; such
@@ -31,8 +34,10 @@ Choices.
 4. Exactly inextensible angle coordinates against the classical alternative, implemented here: node
    positions as DOFs (nodes A and B fixed, slope 0 at both ends by half-cell hinges), stretching energy
    EA/2 sum (|e_i| - ds)^2 / ds, the same turning-angle bending hinges as rodsim (M_0 = 2 phi_0/ds,
-   M_i = phi_i/ds, M_n = 2 phi_n/ds, ds = l/n the rest length), the same nodal penalty walls
-   (k = 1e7) at nodes 1..n-1, the same mirror restriction, relaxed by FIRE with rodsim's parameters
+   M_i = phi_i/ds, M_n = 2 phi_n/ds, ds = l/n the rest length), penalty walls (k = 1e7) at the nodes
+   1..n-1 (the classical choice; rodsim takes contact at the extrema of its smooth fillet curve
+   instead, so in contact the two models differ by the contact model as well), the same mirror
+   restriction, relaxed by FIRE with rodsim's parameters
    (rodsim.solver.FIRE_BITZEK_2006, FIRE 2.0 half step back, dt_max = 1, start 0.1 dt_max, floor 1e-3,
    largest node move MAX_STEP_H h per iteration) and the classical diagonal Gershgorin mass (row sums of
    |K| of the stretching, the Gauss-Newton bending and a bound of its moment term, the wall stiffness
@@ -40,7 +45,12 @@ Choices.
    that is rodsim's preconditioner, and the classical codes this stands for do not have it. F_A is the
    exact derivative of the discrete energy with respect to the fed length at fixed node positions
    (the analogue of rodsim's F_B). Feed: the material length inside is l = L + Delta_lA, so the rod's
-   compression shortens the geometric excess length: that is the extensibility error. Load steps:
+   compression shortens the geometric excess length: that is the extensibility error, measured
+   against the node model's own inextensible limit (Richardson per load step on F_A(EA) = F_inf + c/EA
+   from the two stiffest EA, the error falling as 1/EA); the rest of its difference to rodsim,
+   |F_inf / F_A,rodsim - 1|, is the contact model's (nodal against fillet walls). Checked once: this
+   F_inf matched rodsim's curve from before its contact moved to the fillet extrema (nodal walls too) to
+   1.5e-5 at N = 50 and 100, and the errors against it the former direct comparison to 1%. Load steps:
    10 equal steps to 2.8 h^2 (8 in free buckling, 2 in point contact); each step starts from the last
    shape with its heights scaled to the new length, as rodsim scales its angles. Convergence: largest
    nodal force residual per unit length below EXT_TOL (1e-4 EI/L^2; the F_A change from 10x tighter is
@@ -70,6 +80,7 @@ from numba import njit
 import rodsim
 import rodsim.solver as rsolver
 from rodsim import metrics
+from rodsim.kernels.fillet import fillet_offset
 from rodsim.theory import elastica_curve
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -131,11 +142,29 @@ def run(scene, repeat):
     return best, times
 
 
+def curve_penetration(r):
+    """Largest penetration of the rod's smooth curve into a wall over the load steps (L): at the fillet
+    extrema the penalty acts on (rodsim.kernels.forces.walls), from the shapes' node positions."""
+    h, worst = r.scene.channel.h, 0.0
+    for x, y in zip(r.shapes["x"], r.shapes["y"]):
+        dx, dy = np.diff(x), np.diff(y)
+        q = np.arctan2(dy, dx)
+        ds = float(np.mean(np.hypot(dx, dy)))
+        for j in range(1, len(q)):
+            a, b = q[j - 1], q[j]
+            if a * b > 0.0 or (a == 0.0 and b == 0.0):
+                continue
+            worst = max(worst, abs(y[j] + fillet_offset(a, b, ds)[0]) - h)
+        worst = max(worst, abs(y[-1]) - h)                 # the clamp node counts as an extremum
+    return worst
+
+
 def stats_of(r, times):
     st = r.solver_stats
     return {"solve_s": min(times), "solve_s_all": times, "cpu_s": r.cpu_s, "iterations_per_step": st["iterations_per_step"],
             "unconverged_steps": st["unconverged_steps"], "retried_steps": st["retried_steps"],
-            "max_penetration_h": st["max_penetration"] / r.scene.channel.h}
+            "max_penetration_h": curve_penetration(r) / r.scene.channel.h,
+            "max_penetration_nodes_h": st["max_penetration"] / r.scene.channel.h}
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -163,6 +192,7 @@ def wall_sweep(ns, ks, repeat, theory):
             rows.append(row)
             curves[(n, k)] = fa
             print(f"  N={n:4d} k={k:.0e}: err {row['max_rel_error_FA']:.3e} pen {row['max_penetration_h']:.2e} h "
+                  f"(nodes {row['max_penetration_nodes_h']:.2e} h) "
                   f"{1e3 * row['solve_s']:8.1f} ms {row['iterations_per_step']:7.0f} it/step unconv "
                   f"{row['unconverged_steps']}", flush=True)
     return rows, curves
@@ -270,7 +300,7 @@ def stick_sweep(ks, repeat):
             ok_t = live & np.isfinite(theory) & (np.abs(theory) > 1e-9)
             e = np.abs(fa[ok_t] / theory[ok_t] - 1.0)
             r["max_rel_error_FA_vs_elastica"] = float(e.max())
-        print(f"  k_t={r['stick_stiffness']:.0e}: loop {r['loop_area']:.6f} ({100 * r['rel_change_loop_area']:+.2f}%) "
+        print(f"  k_t={r['stick_stiffness']:.0e}: loop {r['loop_area']:.6f} ({_pct(r['rel_change_loop_area'])}) "
               f"dF_A load {r['max_rel_change_FA_loading']:.1e} unload {r['max_rel_change_FA_unloading']:.1e} "
               f"{1e3 * r['solve_s']:7.1f} ms {r['iterations_per_step']:5.0f} it/step unconv {r['unconverged_steps']}",
               flush=True)
@@ -637,7 +667,7 @@ def extensible(ns, eas, repeat):
     check = ext_self_check()
     print(f"  extensible rod: compile {compile_s:.1f} s; finite-difference check: forces {check['force_rel_error']:.1e}, "
           f"F_A {check['FA_rel_error']:.1e} (relative)", flush=True)
-    rows, rod_rows = [], {}
+    rows, rod_rows, inf_rows = [], {}, {}
     for n in ns:
         for mass in ("banded", "diagonal"):
             # the denominators of the ratios: cheap, so best of 3x more runs against the shared machine's noise
@@ -673,7 +703,8 @@ def extensible(ns, eas, repeat):
                    "max_rel_error_FA": float(err.max()) if conv else None,
                    "max_rel_error_FA_free": float(err[free].max()) if conv else None,
                    "max_rel_error_FA_contact": float(err[~free].max()) if conv else None,
-                   "extensibility_error_FA": float(np.max(np.abs(fa / ref_fa - 1.0))) if conv else None,
+                   "FA": fa.tolist(),
+                   "difference_to_rodsim_FA": float(np.max(np.abs(fa / ref_fa - 1.0))) if conv else None,
                    "max_rel_error_FA_at_geometric_excess": (float(np.nanmax(np.abs(fa / th_geo - 1.0)))
                                                             if conv and pos.all() else None),
                    "max_strain": max(s["max_strain"] for s in steps),
@@ -682,9 +713,32 @@ def extensible(ns, eas, repeat):
                 row[f"time_ratio_to_rodsim_{mass}"] = row["time_per_equilibrium_s"] / rod_rows[(n, mass)]["time_per_equilibrium_s"]
                 row[f"cpu_ratio_to_rodsim_{mass}"] = row["cpu_per_equilibrium_s"] / rod_rows[(n, mass)]["cpu_per_equilibrium_s"]
             rows.append(row)
-            print(f"  N={n:4d} EA={ea:.0e}: err {row['max_rel_error_FA']} ext-vs-rodsim {row['extensibility_error_FA']} "
+            print(f"  N={n:4d} EA={ea:.0e}: err {row['max_rel_error_FA']} vs rodsim {row['difference_to_rodsim_FA']} "
                   f"{1e3 * row['time_per_equilibrium_s']:.1f} ms/eq ({row['time_ratio_to_rodsim_banded']:.0f}x rodsim) "
                   f"{row['iterations_per_step']:.0f} it/step", flush=True)
+        # the node model's inextensible limit: Richardson per load step on F_A(EA) = F_inf + c/EA from the two
+        # stiffest converged EA; the extensibility error is measured against it, the rest of the difference
+        # to rodsim (F_inf against rodsim) is the contact model's: nodal walls here, fillet walls in rodsim
+        good = sorted((r for r in rows if r["segments"] == n and r["converged"]), key=lambda r: r["EA"])
+        limit = None
+        if len(good) >= 2:
+            ea_a, ea_b = good[-2]["EA"], good[-1]["EA"]
+            fa_a, fa_b = np.array(good[-2]["FA"]), np.array(good[-1]["FA"])
+            limit = fa_b + (fa_b - fa_a) / (ea_b / ea_a - 1.0)
+            d = np.abs(limit / ref_fa - 1.0)
+            inf_rows[n] = {"segments": n, "extrapolated_from_EA": [ea_a, ea_b], "FA": limit.tolist(),
+                           "contact_model_difference_FA": float(d.max()),
+                           "contact_model_difference_FA_free": float(d[free].max()) if free.any() else None,
+                           "contact_model_difference_FA_contact": float(d[~free].max()) if (~free).any() else None,
+                           "max_rel_error_FA": float(np.max(np.abs(limit / theory - 1.0)))}
+            rod_rows[(n, "banded")]["node_model_limit"] = inf_rows[n]
+            print(f"  N={n:4d} EA -> inf (from {ea_a:.0e}, {ea_b:.0e}): error {inf_rows[n]['max_rel_error_FA']:.2e}, "
+                  f"vs rodsim (nodal against fillet walls) {d[free].max() if free.any() else 0:.1e} free, "
+                  f"{d[~free].max():.1e} in contact", flush=True)
+        for r in rows:
+            if r["segments"] == n:
+                r["extensibility_error_FA"] = (float(np.max(np.abs(np.array(r["FA"]) / limit - 1.0)))
+                                               if r["converged"] and limit is not None else None)
     # tolerance check: F_A change with a 10x tighter residual (extensible rod) and 100x (rodsim)
     n0, ea0 = ns[0], 1e6
     loose = np.array([s["FA"] for s in ext_path(n0, ea0, dl, tol=EXT_TOL)])
@@ -695,16 +749,19 @@ def extensible(ns, eas, repeat):
                  "rodsim": {"segments": n0, "tol": TOL, "tighter": TOL / 100,
                             "max_rel_change_FA": float(np.max(np.abs(np.array(rod_rows[(n0, "banded")]["FA"])
                                                                      / r_tight.history["FA"] - 1.0)))}}
-    # extensibility error against EA (log-log slope; -1 expected: the strain is F/EA)
+    # extensibility error against EA (log-log slope; -1 expected: the strain is F/EA); the stiffest EA is left
+    # out: its error follows from the extrapolation's own 1/EA assumption
     slopes = {}
     for n in ns:
+        top = max((r["EA"] for r in rows if r["segments"] == n and r["converged"]), default=None)
         pts = [(r["EA"], r["extensibility_error_FA"]) for r in rows if r["segments"] == n and r["converged"]
-               and r["extensibility_error_FA"] and r["EA"] >= 1e6]
+               and r["extensibility_error_FA"] and r["EA"] >= 1e6 and r["EA"] < top]
         if len(pts) >= 2:
             slopes[n] = float(np.polyfit(np.log([p[0] for p in pts]), np.log([p[1] for p in pts]), 1)[0])
     scene = {"h": H, "feed_h2": FEED_H2, "steps": EXT_STEPS, "dlA_h2": (dl / H / H).tolist(), "wall_stiffness": DEFAULT_K,
              "ext_tol": EXT_TOL, "rodsim_tol": TOL, "mirror": True, "ext_compile_s": compile_s,
-             "ext_max_iter": EXT_MAX_ITER}
+             "ext_max_iter": EXT_MAX_ITER, "walls": "nodal penalty at nodes 1..n-1 (rodsim: fillet extrema)",
+             "inextensible_limit": {str(n): v for n, v in inf_rows.items()}}
     return rows, rod_rows, scene, tol_check, slopes, check
 
 
@@ -752,14 +809,20 @@ def conclusions(wall_rows, limit, stick_rows, seg, ext_rows, rod_rows, ext_slope
     stops = {n: d["stiffness_where_it_stops_mattering"] for n, d in limit.items()}
     share = {n: next((r["penalty_error_FA"] / TARGET for r in ok if r["segments"] == n and r["stiffness"] == DEFAULT_K
                       and "penalty_error_FA" in r), None) for n in limit}
-    unconv = sorted({r["stiffness"] for r in wall_rows if not usable(r)})
-    t = (f"Wall penalty: the penetration falls as k^{_pen_slope(ok)} (k >= 1e6; slope per N), and so does the error it adds "
+    unconv = sorted({r["stiffness"] for r in wall_rows if not r["failed"] and not usable(r)})
+    failed = sorted({r["stiffness"] for r in wall_rows if r["failed"]})
+    fail_msg = next((r["error"] for r in wall_rows if r["failed"]), "")
+    t = (f"Wall penalty: the penetration of the rod's smooth curve falls as k^{_pen_slope(ok)} (k >= 1e6; slope per N; "
+         f"the solver's max_penetration, at the nodes, stays at "
+         + ", ".join(f"{max((r for r in ok if r['segments'] == n), key=lambda r: r['stiffness'])['max_penetration_nodes_h']:.1e}"
+                     f" h at N = {n}" for n in sorted({r['segments'] for r in ok}))
+         + " for the stiffest k: at even N the apex is a node, whose corner stands above the fillet by ~ds^2), "
+           "and so does the error it adds "
          f"to F_A: {', '.join(f'{v:.1e} at k = {float(k):.0e}' for k, v in out['penalty_error_by_stiffness_max_over_N'].items())} "
          f"(largest over N; slope in k {_slopes(limit)}). At k = {DEFAULT_K:.0e} it is "
          + ", ".join(f"{r['penalty_error_FA']:.1e} at N = {r['segments']}" for r in ok
                      if r["stiffness"] == DEFAULT_K and "penalty_error_FA" in r)
-         + " (smaller at odd N, where the apex lies between two nodes, and where the contact spreads over "
-           "several nodes): it does not fall as the segment-count error does, so the stiffness where the penalty "
+         + ": it does not fall as the segment-count error does, so the stiffness where the penalty "
            f"stops mattering (changes the error by < {100 * NEGLIGIBLE:.0f}%) "
          f"grows with N: " + ", ".join(f"N = {n}: {('%.0e' % k) if k else 'beyond the range'}" for n, k in stops.items())
          + f". At the default k = {DEFAULT_K:.0e} the penalty takes "
@@ -774,7 +837,10 @@ def conclusions(wall_rows, limit, stick_rows, seg, ext_rows, rod_rows, ext_slope
          + " (iterations per step: "
          + ", ".join(f"{float(k):.0e} {v:.2f}x" for k, v in out["wall_iterations_ratio_to_default_geomean"].items())
          + "). " + (f"k = {', '.join('%.0e' % k for k in unconv)} left load steps unconverged within max_iter at some N "
-                   f"(listed in the JSON; not used for accuracy). " if unconv else ""))
+                   f"(listed in the JSON; not used for accuracy). " if unconv else "")
+         + (f"k = {', '.join('%.0e' % k for k in failed)} stopped with a RelaxationError ("
+            + ", ".join(f"N = {r['segments']}" for r in wall_rows if r["failed"])
+            + f": {fail_msg.split(': ')[1] if ': ' in fail_msg else fail_msg}). " if failed else ""))
     if tight:
         t += (f"At tol {tight[0]['tol']:g} (N = {tight[0]['segments']}): " + ", ".join(
             f"k = {r['stiffness']:.0e} " + ("failed" if r["failed"] else
@@ -794,7 +860,7 @@ def conclusions(wall_rows, limit, stick_rows, seg, ext_rows, rod_rows, ext_slope
     out["stick_smallest_meeting"] = smallest and smallest["stick_stiffness"]
     out["stick_time_ratio_to_reference"] = {f"{k:.0e}": v for k, v in tr.items()}
     t = ("Friction regularization (hysteresis cycle, reference k_t = %.0e): " % ref["stick_stiffness"]
-         + "; ".join(f"k_t = {r['stick_stiffness']:.0e}: loop area {100 * r['rel_change_loop_area']:+.2f}%, F_A "
+         + "; ".join(f"k_t = {r['stick_stiffness']:.0e}: loop area {_pct(r['rel_change_loop_area'])}, F_A "
                      f"{max(r['max_rel_change_FA_loading'], r['max_rel_change_FA_unloading']):.1e}"
                      for r in sok if r is not ref)
          + ". " + (f"From k_t = {smallest['stick_stiffness']:.0e} on, F_A moves by less than {budget:.0e} "
@@ -835,6 +901,15 @@ def conclusions(wall_rows, limit, stick_rows, seg, ext_rows, rod_rows, ext_slope
                                      f"{r['time_ratio_to_rodsim_banded']:.0f}x the time (CPU {r['cpu_ratio_to_rodsim_banded']:.0f}x)"
                                      for r in rs))
         t += "; ".join(parts) + ". "
+        lims = [rod_rows[(n, "banded")].get("node_model_limit") for n in sorted({r["segments"] for r in ext_rows})]
+        lims = [d for d in lims if d]
+        if lims:
+            t += ("The extensibility error is measured against the node model's own EA -> inf limit (Richardson on "
+                  "the two stiffest EA); that limit differs from rodsim by the contact model (nodal walls against "
+                  "rodsim's fillet extrema): " + ", ".join(
+                      f"N = {d['segments']}: {_fmt_err(d['contact_model_difference_FA_free'])} free, "
+                      f"{_fmt_err(d['contact_model_difference_FA_contact'])} in contact (its error against the elastica "
+                      f"{d['max_rel_error_FA']:.1e})" for d in lims) + ". ")
         if ext_slopes:
             t += ("The extensibility error falls as EA^" + "/".join(f"{s:.2f}" for s in ext_slopes.values())
                   + " (the strain F/EA shortens the excess length, and F_A is steep in it in point contact) and "
@@ -880,6 +955,11 @@ def conclusions(wall_rows, limit, stick_rows, seg, ext_rows, rod_rows, ext_slope
     return out, text
 
 
+def _pct(x):
+    """A relative change in percent, readable at any size."""
+    return f"{100 * x:+.2f}%" if abs(100 * x) >= 0.01 or x == 0 else f"{100 * x:+.0e}%"
+
+
 def _spread(rows):
     it = [r["iterations_per_step"] for r in rows]
     return max(it) / min(it)
@@ -915,7 +995,7 @@ def _fmt_err(e):
 
 def tables(wall_rows, limit, stick_rows, seg, ext_rows, rod_rows):
     lines = ["### 1. Wall penalty stiffness (validation curve, FIRE banded, tol 1e-5)", "",
-             "| N | walls.stiffness | max F_A error | penalty's own error | penetration / h | solve ms | iter/step | unconverged |",
+             "| N | walls.stiffness | max F_A error | penalty's own error | penetration / h: curve (nodes) | solve ms | iter/step | unconverged |",
              "|---|---|---|---|---|---|---|---|"]
     for r in wall_rows:
         if r["failed"]:
@@ -924,11 +1004,13 @@ def tables(wall_rows, limit, stick_rows, seg, ext_rows, rod_rows):
         pe = r.get("penalty_error_FA")
         if not usable(r):
             lines.append(f"| {r['segments']} | {r['stiffness']:.0e} | (unconverged: {r['max_rel_error_FA']:.1e}) | - | "
-                         f"{r['max_penetration_h']:.1e} | {1e3 * r['solve_s']:.1f} | {r['iterations_per_step']:.0f} | "
+                         f"{r['max_penetration_h']:.1e} ({r['max_penetration_nodes_h']:.1e}) | {1e3 * r['solve_s']:.1f} | "
+                         f"{r['iterations_per_step']:.0f} | "
                          f"{r['unconverged_steps']} |")
             continue
         lines.append(f"| {r['segments']} | {r['stiffness']:.0e} | {r['max_rel_error_FA']:.2e} | "
-                     f"{'%.1e' % pe if pe is not None else '-'} | {r['max_penetration_h']:.1e} | {1e3 * r['solve_s']:.1f} | "
+                     f"{'%.1e' % pe if pe is not None else '-'} | {r['max_penetration_h']:.1e} ({r['max_penetration_nodes_h']:.1e}) | "
+                     f"{1e3 * r['solve_s']:.1f} | "
                      f"{r['iterations_per_step']:.0f} | {r['unconverged_steps']} |")
     lines += ["", "| N | error at k -> inf (exact projection) | k where the penalty stops mattering |", "|---|---|---|"]
     for n, d in limit.items():
@@ -942,7 +1024,7 @@ def tables(wall_rows, limit, stick_rows, seg, ext_rows, rod_rows):
             lines.append(f"| {r['stick_stiffness']:.0e} | failed | | | | | | |")
             continue
         ev = r.get("max_rel_error_FA_vs_elastica")
-        lines.append(f"| {r['stick_stiffness']:.0e} | {r['loop_area']:.5f} | {100 * r['rel_change_loop_area']:+.2f}% | "
+        lines.append(f"| {r['stick_stiffness']:.0e} | {r['loop_area']:.5f} | {_pct(r['rel_change_loop_area'])} | "
                      f"{r['max_rel_change_FA_loading']:.1e} | {r['max_rel_change_FA_unloading']:.1e} | "
                      f"{'%.1e' % ev if ev is not None else '-'} | {1e3 * r['solve_s']:.1f} | {r['iterations_per_step']:.0f} |")
     if not seg.get("missing"):
@@ -976,6 +1058,13 @@ def tables(wall_rows, limit, stick_rows, seg, ext_rows, rod_rows):
                              f"{r['time_ratio_to_rodsim_banded']:.0f}x, {r['time_ratio_to_rodsim_diagonal']:.0f}x "
                              f"({r['cpu_ratio_to_rodsim_banded']:.0f}x) | "
                              f"{r['iterations_per_step']:.0f} | {r['max_strain']:.1e} |")
+            d = rod_rows[(n, "banded")].get("node_model_limit")
+            if d:
+                lines.append(f"| {n} | nodes, EA -> inf (extrapolated from {d['extrapolated_from_EA'][0]:.0e}, "
+                             f"{d['extrapolated_from_EA'][1]:.0e}) | {d['max_rel_error_FA']:.1e} | | 0 (reference of the "
+                             f"column) | - | - | - | vs rodsim (contact model): "
+                             f"{_fmt_err(d['contact_model_difference_FA_free'])} free, "
+                             f"{_fmt_err(d['contact_model_difference_FA_contact'])} contact |")
     return "\n".join(lines)
 
 
@@ -986,9 +1075,11 @@ def summary_table(out, limit, stick_rows, seg, ext_rows, rod_rows, wall_rows):
     cr = out["wall_time_ratio_to_default_geomean"]
     ks = list(pen)
     best = out["cheapest_wall_run_meeting_target"]
-    bad = sorted({r["stiffness"] for r in wall_rows if not usable(r)})
+    bad = sorted({r["stiffness"] for r in wall_rows if not r["failed"] and not usable(r)})
+    failed = sorted({r["stiffness"] for r in wall_rows if r["failed"]})
     lines.append(f"| walls.stiffness | {ks[0]}-{ks[-1]}"
                  + (f" ({', '.join('%.0e' % k for k in bad)}: unconverged steps)" if bad else "")
+                 + (f" ({', '.join('%.0e' % k for k in failed)}: RelaxationError)" if failed else "")
                  + f", N = {', '.join(str(n) for n in limit)} | "
                  f"penalty error {pen[ks[0]]:.0e} .. {pen[ks[-1]]:.0e} (~1/k) | {cr.get(ks[0], float('nan')):.2f}x .. "
                  f"{cr.get(ks[-1], float('nan')):.2f}x the time of 1e7 | "
@@ -998,7 +1089,7 @@ def summary_table(out, limit, stick_rows, seg, ext_rows, rod_rows, wall_rows):
     tr = out["stick_time_ratio_to_reference"]
     lines.append(f"| walls.stick_stiffness | {sok[0]['stick_stiffness']:.0e}-{sok[-1]['stick_stiffness']:.0e}, friction cycle | "
                  f"loop area {100 * sok[0]['rel_change_loop_area']:+.0f}% at {sok[0]['stick_stiffness']:.0e}, "
-                 f"< {max(abs(r['rel_change_loop_area']) for r in sok if r['stick_stiffness'] >= (sm or np.inf)) * 100:.2f}% from "
+                 f"< {max(abs(r['rel_change_loop_area']) for r in sok if r['stick_stiffness'] >= (sm or np.inf)) * 100:.1g}% from "
                  f"{(sm or 0):.0e} on | {min(r['iterations_per_step'] for r in sok):.0f}-"
                  f"{max(r['iterations_per_step'] for r in sok):.0f} iterations per step at every k_t (time "
                  f"{min(tr.values()):.2f}x-{max(tr.values()):.2f}x the reference) | "
@@ -1056,7 +1147,7 @@ def plot(path, wall_rows, limit, stick_curves, stick_dlA, stick_theory, stick_ro
     a.axhline(TARGET, color="r", ls="--", lw=1, label="target 0.3%")
     a.set_xlabel("walls.stiffness (EI/L^3 per node)")
     a.set_ylabel("max |F_A / F_A,elastica - 1|")
-    a.set_title("1. wall penalty: error (dotted: k -> inf; x: unconverged)")
+    a.set_title("1. wall penalty: error (dotted: k -> inf; x: no result)", fontsize=10)
     a.legend(fontsize=8)
     b = a.twinx()
     for n in ns:

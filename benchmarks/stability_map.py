@@ -31,8 +31,11 @@ reference must take the same steps: the friction history is advanced per load st
   ``converged`` false, or a ``jump`` the reference does not have); subclassed by whether F_A still
   agrees (``flagged_ok``) or not (``flagged_off``), or the run stopped (``error``);
 * ``SILENT``: completed, and some load step differs from the reference by more than RTOL while neither
-  that step (the first of the deviating stretch) nor the run carries any flag; or a friction anomaly in
-  a run without flags. Either the cell or the reference took another equilibrium without saying so.
+  that step (the first of the deviating stretch) nor the run carries any flag; or a friction anomaly
+  (loop area below -LOOP_ATOL, or loop area / wall friction work off the reference's) in a run without
+  flags. Either the cell or the reference took another equilibrium without saying so. The stability
+  indicator is not a flag here: a step that ends on an equilibrium the indicator scores as neutral
+  (|indicator| < rodsim.solver.UNSTABLE_TOL) but whose F_A differs is SILENT.
 * ``crash``: an exception other than RelaxationError (a bug).
 
 Writes benchmarks/results/stability_map.json (``_quick.json`` with --quick) and media/stability.png (with
@@ -62,12 +65,18 @@ from rodsim.scene import DEFAULT_DT  # noqa: E402
 
 H = 0.05
 RTOL, ATOL = 1e-3, 1e-6        # |F_A - F_A,ref| <= RTOL |F_A,ref| + ATOL at every load step (tests/test_core.py)
-LOOP_RTOL = 2e-2               # friction: loop area within 2% of the reference's ...
+LOOP_RTOL = 2e-2               # friction: loop area within 2% of the reference's (or LOOP_ATOL) ...
+LOOP_ATOL = 1e-6               # ... and not below -LOOP_ATOL (EI/L). Where the stick spring never saturates
+                               # (stick_stiffness <= 1e4) the loop collapses to an elastic round trip whose
+                               # area is the load-step discretization of the friction history: -2e-9 ..
+                               # -1.4e-7 at 56 steps, halving with twice the steps, the same in the reference
+                               # and every method (measured). 1e-6 is 3e-4 of this scene's saturated loop
+                               # (3.24e-3); energy-creating chatter would show orders of magnitude above it.
 WALL_WORK_RTOL = 1e-2          # ... and wall friction work within 1%
 REF_DT_FACTOR = 0.25           # reference runs: a quarter of the default pseudo-time step ...
 REF_TOLS = (1e-9, 1e-8, 1e-7)  # ... at the tightest tolerance both reference methods reach
 REF_METHODS = ("fire", "kinetic")
-PENALTY_LIMIT = 1e8            # above this stiffness F_A changes by < 2e-5 per decade (measured below)
+PENALTY_LIMIT = 1e8            # above this stiffness F_A changes by < 4e-5 per decade (measured below)
 
 
 # --- scenes -----------------------------------------------------------------------------------------
@@ -98,8 +107,11 @@ def snap(**changes) -> rodsim.Scene:
 
 def branch(**changes) -> rodsim.Scene:
     """The end of point contact: rigid clamp, frictionless, N = 51, fed to 3.4 h^2 (load only), stability
-    indicator on. At N = 51 the symmetric point contact holds (stable) through 3.4 h^2, and beside it at
-    3.2 h^2 a converged, stable symmetric line contact exists (F_A 13% higher) that some runs land on."""
+    indicator on. At N = 51 the symmetric point contact loses stability near 2.9 h^2 (the elastica: 3 h^2;
+    the off-centre branch folds at 2.933 h^2): the stability indicator kicks the rod off it (a flagged
+    jump) and the contact rolls off centre (0.585 at 3.4 h^2, F_A 13% below its peak). Held symmetric
+    (solver.symmetry = "mirror") the rod stays in point contact, unstable from 3 h^2 on (indicator < 0):
+    the stable symmetric line contact the nodal contact once made at 3.2 h^2 does not appear."""
     base = frictionless(**{"loading.feed": 3.4 * H * H, "loading.steps": 17, "solver.stability": True})
     return base.with_(**changes) if changes else base
 
@@ -244,6 +256,9 @@ def classify(r, err, ref_result):
             if not step_flag[k]:
                 silent.append({"steps": [int(h["step"][k]), int(h["step"][j])], "dlA_h2": float(h["dlA"][k] / H ** 2),
                                "FA": float(FA[k]), "FA_ref": float(FR[k]),
+                               "pattern": str(h["pattern"][k]), "pattern_ref": str(ref_result.history["pattern"][k]),
+                               "stability": float(h["stability"][k]),
+                               "stability_ref": float(ref_result.history["stability"][k]),
                                "max_rel_dev": float(np.max(dev[k:j + 1] / (np.abs(FR[k:j + 1]) + ATOL)))})
             k = j + 1
         else:
@@ -251,9 +266,12 @@ def classify(r, err, ref_result):
     anomalies = []
     if r.scene.walls.mu > 0.0:
         ref_m = friction_metrics(ref_result)
-        if out["loop_area"] is not None and out["loop_area"] < 0.0:
+        if out["loop_area"] is not None and out["loop_area"] < -LOOP_ATOL:
             anomalies.append(f"negative loop area {out['loop_area']:.3g}")
-        if ref_m.get("loop_area") and abs(out["loop_area"] - ref_m["loop_area"]) > LOOP_RTOL * abs(ref_m["loop_area"]):
+        elif out["loop_area"] is not None and out["loop_area"] < 0.0:
+            out["negative_loop_within_atol"] = out["loop_area"]      # reported, not an anomaly (LOOP_ATOL)
+        if ref_m.get("loop_area") and abs(out["loop_area"] - ref_m["loop_area"]) > max(LOOP_RTOL * abs(ref_m["loop_area"]),
+                                                                                      LOOP_ATOL):
             anomalies.append(f"loop area {out['loop_area']:.4g} vs reference {ref_m['loop_area']:.4g}")
         if ref_m.get("wall_work") and abs(out["wall_work"] - ref_m["wall_work"]) > WALL_WORK_RTOL * ref_m["wall_work"]:
             anomalies.append(f"wall friction work {out['wall_work']:.4g} vs reference {ref_m['wall_work']:.4g}")
@@ -549,11 +567,16 @@ def main(argv=None) -> int:
     for c in silent:
         print(f"  {c['axis']} {c['method']} {c['key']}={c['value']:g}: {c.get('detail')}; "
               + "; ".join(f"steps {s['steps'][0]}-{s['steps'][1]} (Delta_lA {s['dlA_h2']:.3f} h^2): F_A {s['FA']:.4f} vs "
-                          f"{s['FA_ref']:.4f} (max {s['max_rel_dev']:.1e})"
+                          f"{s['FA_ref']:.4f} (max {s['max_rel_dev']:.1e}), {s['pattern']} vs {s['pattern_ref']}, "
+                          f"stability indicator {s['stability']:.3g} vs {s['stability_ref']:.3g}"
                           + {True: " [load step]", False: " [method]"}.get(s.get("same_step_reference_agrees"), "")
                           for s in c.get("silent_stretches", []))
               + ("; " + "; ".join(c["anomalies"]) if c.get("anomalies") else ""))
         print(f"      python3 -c \"{reproducer(c)}\"")
+    collapsed = [c for c in cells if "negative_loop_within_atol" in c]
+    if collapsed:
+        print(f"\nnegative loop areas within LOOP_ATOL = {LOOP_ATOL:g} (a collapsed loop; not counted): "
+              + ", ".join(f"{c['method']} {c['value']:g}: {c['negative_loop_within_atol']:.2g}" for c in collapsed))
     if crashes:
         print(f"\nCRASHES: {len(crashes)}")
         for c in crashes:
@@ -577,12 +600,15 @@ def main(argv=None) -> int:
         "axes": {a: {"key": k, "label": lab, "values": (q if args.quick else f), "title": TITLES[a]}
                  for a, (_, k, lab, f, q) in AXES.items()},
         "methods": methods, "default_dt": {m: default_dt(m) for m in methods}, "quick": args.quick,
-        "tolerance": {"rtol": RTOL, "atol": ATOL, "loop_rtol": LOOP_RTOL, "wall_work_rtol": WALL_WORK_RTOL},
+        "tolerance": {"rtol": RTOL, "atol": ATOL, "loop_rtol": LOOP_RTOL, "loop_atol": LOOP_ATOL,
+                      "wall_work_rtol": WALL_WORK_RTOL},
         "reference": {"dt_factor": REF_DT_FACTOR, "refine_load_steps": REFINE, "tols": REF_TOLS, "methods": REF_METHODS,
                       "penalty_limit": PENALTY_LIMIT, "per_scene": ref_out,
                       "penalty_effect_vs_1e7": penalty},
         "cells": cells, "table_markdown": md, "damping_spread": spread,
         "silent": [{**c, "reproducer": reproducer(c)} for c in silent],
+        "negative_loops_within_atol": [{k: c[k] for k in ("axis", "method", "value", "negative_loop_within_atol")}
+                                       for c in cells if "negative_loop_within_atol" in c],
         "crashes": crashes,
         "machine": {"python": platform.python_version(), "platform": platform.platform(), "cpus": os.cpu_count()},
         "wall_s": wall}), indent=1))

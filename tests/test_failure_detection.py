@@ -122,10 +122,10 @@ def test_pseudo_time_step_far_beyond_the_stable_limit_is_reported(method, fricti
 # --- penalty stiffness too high for the step --------------------------------------------------------
 @pytest.mark.parametrize("method", METHODS)
 def test_penalty_too_stiff_for_the_step_is_reported(method):
-    """walls.stiffness = 1e11: round-off in the penalty force (1e11 x 1e-16 per node) keeps the residual
-    above the tolerance once the rod touches the wall: a RelaxationError at that step, or, should a
-    method converge, the curve of the stiffest penalty that can converge (F_A changes by < 1e-5 from
-    1e9 on)."""
+    """walls.stiffness = 1e11 (1e4 x the default): round-off in the penalty force (1e11 x 1e-16) can keep
+    the residual above the tolerance once the rod touches the wall: then a RelaxationError at that step;
+    a method that converges (FIRE and viscous damping do on this scene) must give the curve of the
+    stiffest penalty that can converge (F_A changes by < 1e-5 from 1e9 on)."""
     out = solve(frictionless(**{"solver.method": method, "walls.stiffness": 1e11}))
     if isinstance(out, rodsim.RelaxationError):
         contact_steps = [k + 1 for k in range(7) if (k + 1) / 7 * 2.8 >= 2.45]   # first contact at 2.46 h^2
@@ -226,9 +226,10 @@ def coarse_ref():
 
 @pytest.mark.parametrize("method", METHODS)
 def test_end_of_point_contact_on_a_coarse_mesh_is_not_silent(method, coarse_ref):
-    """N = 51, fed to 3.4 h^2 in 17 steps, stability on: the symmetric point contact holds (stability
-    > 0) through 3.4 h^2; a converged symmetric line contact (F_A 13% higher) exists beside it at
-    3.2 h^2. A run that lands there must say so."""
+    """N = 51, fed to 3.4 h^2 in 17 steps (0.2 h^2 each), stability on: the symmetric point contact
+    becomes unstable near 2.9 h^2 and the stability indicator kicks the rod off it (a flagged jump), in
+    the reference as in every method. (With contact at the nodes, a converged symmetric line contact,
+    F_A 13% higher, existed beside it at 3.2 h^2 and FIRE and viscous damping landed there unflagged.)"""
     assert_not_silent(solve(coarse_end_of_point_contact(**{"solver.method": method})), *coarse_ref)
 
 
