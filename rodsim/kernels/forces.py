@@ -110,10 +110,11 @@ def walls(q, x, y, n, ds, h, k_wall, k_stick, mu, xref, tprev, fx, fy, normal, w
     A force acts on its node (``fy``) and, through the fillet, on the two segment angles
     (``N dg/da, N dg/db``). ``normal`` (> 0 for a contact, < 0 for a dip's correction), ``wall``
     (+-1), ``ycon`` (the extremum's height; the node's height elsewhere).
-    Tangential (x, at the node of a contact): the stick spring of :func:`_stick`, ``xref_j`` where the
-    material point now at node j was at the end of the previous load step, clipped to ``|T| <= mu N_j``
-    (return mapping; ``slip_j`` marks a clipped node). The history thus advances with load steps only,
-    never with pseudo-time. Returns the penalty energy.
+    Tangential (x): the stick spring of :func:`stick_trial` on the material point under the contact
+    (between node j and its neighbour), anchored where that material was at the end of the previous
+    load step (``xref``), clipped to ``|T| <= mu N_j`` (return mapping; ``slip_j`` marks a clipped
+    contact); ``tfric_j`` is the contact's friction force. The history thus advances with load steps
+    only, never with pseudo-time. Returns the penalty energy.
     """
     energy = 0.0
     ycon[0] = y[0]
