@@ -4,7 +4,7 @@ import pytest
 
 from rodsim.kernels.fillet import extremum_weight
 from rodsim.kernels.forces import generalized_forces, work_arrays
-from rodsim.kernels.mass import apply_inverse, assemble_banded, diagonal_mass, factor_banded
+from rodsim.kernels.mass import STICK_RANK, apply_inverse, assemble_banded, diagonal_mass, factor_banded, stick_springs
 from rodsim.kernels.params import RodParams
 
 N = 24
@@ -119,3 +119,32 @@ def test_diagonal_mass_bounds_the_spectrum():
     diagonal_mass(N, 1.0 / N, p.rigid_rot, p.beta, p.rigid_y, p.alpha, near, p.k_wall, minv)
     ev = np.linalg.eigvals(np.diag(np.sqrt(minv)) @ M @ np.diag(np.sqrt(minv)))
     assert ev.real.max() <= 1.0 + 1e-12
+
+
+def test_stick_springs_read_only_the_segment_angles():
+    """The Woodbury rows of stuck contacts, ``U_c = d x(contact material) / dq``, are built from the n
+    segment sines alone: a contact at the clamp node (n) or next to it must not read past them (a NaN
+    planted right after the array stays out of U, W and s_inv)."""
+    n = N
+    ds = 1.0 / n
+    s = (np.arange(n) + 0.5) / n
+    q = np.append(0.3 * np.sin(6 * np.pi * s + 0.2), 0.0)
+    memory = np.full(n + 1, np.nan)
+    memory[:n] = np.sin(q[:n])
+    sn = memory[:n]                                   # the element after sn in memory is NaN
+    normal = np.zeros(n + 1)
+    contacts = [j for j in range(1, n) if extremum_weight(q, j, n) > 0][-2:] + [n]
+    normal[contacts] = 10.0
+    slip = np.zeros(n + 1, dtype=np.bool_)
+    dh = ds * np.cos(q[:n])
+    near = np.zeros(n + 1)
+    b0, b1, b2 = np.empty(n + 1), np.empty(n + 1), np.empty(n + 1)
+    assemble_banded(n, ds, dh, q, True, 0.0, True, 0.0, near, 1e4, b0, b1, b2)
+    d, l1, l2 = np.empty(n + 1), np.empty(n + 1), np.empty(n + 1)
+    factor_banded(b0, b1, b2, d, l1, l2)
+    U, W = np.zeros((STICK_RANK, n + 1)), np.zeros((STICK_RANK, n + 1))
+    s_inv = np.zeros((STICK_RANK, STICK_RANK))
+    rank = stick_springs(n, ds, q, sn, normal, slip, 0.3, 1e4, 0, dh, d, l1, l2, np.empty(n + 1), U, W, s_inv,
+                         np.empty(n + 1), np.empty(n + 1))
+    assert rank == len(contacts)
+    assert np.all(np.isfinite(U[:rank])) and np.all(np.isfinite(W[:rank])) and np.all(np.isfinite(s_inv[:rank, :rank]))

@@ -255,7 +255,8 @@ def stick_springs(n, ds, q, sn, normal, slip, mu, k_stick, mass, dh, d, l1, l2, 
         taken[best] = True
         m, lam, _, _ = contact_material(q, best, n, ds)
         for i in range(n + 1):
-            U[c, i] = -ds * sn[i] * ((1.0 - lam if i < best else 0.0) + (lam if i < m else 0.0))
+            share = (1.0 - lam if i < best else 0.0) + (lam if i < m else 0.0)
+            U[c, i] = -ds * sn[i] * share if share != 0.0 else 0.0   # sn has n entries: i = n has no share
         spring[c] = extremum_weight(q, best, n) * k_stick
         apply_inverse(n, dh, mass, d, l1, l2, minv, U[c], W[c], w, u)
         rank += 1
