@@ -13,9 +13,8 @@ from __future__ import annotations
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from .kernels.fillet import extremum_weight
 from .kernels.forces import generalized_forces, work_arrays
-from .kernels.mass import assemble_banded
+from .kernels.mass import assemble_banded, linearization
 from .kernels.params import RodParams
 
 _FD_STEP = 1e-7      # rad, central differences of the generalized forces
@@ -54,8 +53,8 @@ def _margin(q, l, p, xref, tprev, mu_x, mu_y, mode):
     H[np.arange(n), np.arange(n)] -= ds * (mu_x * np.cos(q[:n]) + mu_y * np.sin(q[:n]))
     # mass: C^T A C with A pentadiagonal in the node heights (kernels.mass)
     b0, b1, b2 = np.empty(n + 1), np.empty(n + 1), np.empty(n + 1)
-    near = np.array([extremum_weight(q, j, n) if j > 0 and abs(ycon[j]) > p.h * 0.99 else 0.0 for j in range(n + 1)])
-    dh = ds * np.maximum(np.cos(q[:n]), 0.2)
+    near, dh = np.empty(n + 1), np.empty(n)
+    linearization(q, np.cos(q[:n]), ycon, n, ds, p.h, dh, near)
     assemble_banded(n, ds, dh, q, p.rigid_rot, p.beta, p.rigid_y, p.alpha, near, p.k_wall, b0, b1, b2)
     A = np.diag(b0) + np.diag(b1[:n], 1) + np.diag(b1[:n], -1) + np.diag(b2[:n - 1], 2) + np.diag(b2[:n - 1], -2)
     C = np.zeros((n + 1, n + 1))

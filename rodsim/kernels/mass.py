@@ -17,6 +17,22 @@ from numba import njit
 
 from .fillet import contact_material, extremum_weight, fillet_offset
 
+NEAR_WALL = 0.01   # a contact point within this fraction of h from a wall puts its stiffness in the mass
+MIN_COS = 0.2      # floor of cos(theta) in the linearized heights of the mass
+
+
+@njit(cache=True)
+def linearization(q, cs, ycon, n, ds, h, dh, near):
+    """Fill the shape the banded mass is linearized at: ``dh[i] = ds max(cos q_i, MIN_COS)`` (n) and
+    ``near[j]`` (n+1), the weight of the contact at node j (forces.walls) where its contact point is
+    within NEAR_WALL h of a wall, 0 elsewhere: a node nearly touching already gets the wall's stiffness,
+    so it does not switch between a soft and a stiff metric as it chatters on and off the wall."""
+    for i in range(n):
+        dh[i] = ds * max(cs[i], MIN_COS)
+    near[0] = 0.0
+    for j in range(1, n + 1):
+        near[j] = extremum_weight(q, j, n) if abs(ycon[j]) > h * (1.0 - NEAR_WALL) else 0.0
+
 
 @njit(cache=True)
 def _add_term(b0, b1, b2, c, idx, a, m):

@@ -90,10 +90,11 @@ def stiffness(q, l, p, active, x, xref, sn, cs, fx, fy, wall, ycon, tfric, slip,
     c = np.empty(n + 1)
     for j in range(1, n + 1):
         if active[j]:
+            side, cw = _contact_sides(q, j, n, wall, ycon)
             if j < n:    # the fillet's share of the contact
-                _fillet_stiffness(q, j, ds, p, cs, wall, ycon, K)
-            if p.mu > 0.0 and _contact_sides(q, j, n, wall, ycon)[1] > 0.0:
-                _friction_stiffness(q, j, ds, p, x, xref, sn, cs, wall, ycon, tfric, slip, g, c, K)
+                _fillet_stiffness(q, j, ds, p, side, cw, cs, ycon, K)
+            if p.mu > 0.0 and cw > 0.0:
+                _friction_stiffness(q, j, ds, p, side, cw, x, xref, sn, cs, tfric, slip, g, c, K)
     # bending: E_b = kb q_0^2 + sum kb/2 (q_{i+1} - q_i)^2 + kb (theta_B - q_{n-1})^2
     K[0, 0] += 2.0 * kb
     for i in range(n - 1):
@@ -109,11 +110,10 @@ def stiffness(q, l, p, active, x, xref, sn, cs, fx, fy, wall, ycon, tfric, slip,
 
 
 @njit(cache=True)
-def _fillet_stiffness(q, j, ds, p, cs, wall, ycon, K):
+def _fillet_stiffness(q, j, ds, p, side, cw, cs, ycon, K):
     """Add the terms of the contact at node j < n that its fillet offset g(q_{j-1}, q_j) brings:
-    ``kk (dy g^T + g dy^T + g g^T) - f d^2 g`` (kk = cw k_wall, dy = dy_j/dq)."""
-    n = p.n
-    side, cw = _contact_sides(q, j, n, wall, ycon)
+    ``kk (dy g^T + g dy^T + g g^T) - f d^2 g`` (kk = cw k_wall, dy = dy_j/dq; side, cw of
+    :func:`_contact_sides`)."""
     kk = cw * p.k_wall
     a = q[j - 1]
     b = q[j]
@@ -133,7 +133,7 @@ def _fillet_stiffness(q, j, ds, p, cs, wall, ycon, K):
 
 
 @njit(cache=True)
-def _friction_stiffness(q, j, ds, p, x, xref, sn, cs, wall, ycon, tfric, slip, g, c, K):
+def _friction_stiffness(q, j, ds, p, side, cw, x, xref, sn, cs, tfric, slip, g, c, K):
     """Add the friction terms of the contact at node j. Its force T acts on the material point
     ``u* = (1 - lam) u_j + lam u_m`` (forces.stick_trial) with gradient ``g = du*/dq``; so
     ``K -= dT/dq g^T``-type terms: stuck, ``T = w (C - k_stick u*)`` gives ``w k_stick g g^T``;
@@ -151,7 +151,6 @@ def _friction_stiffness(q, j, ds, p, x, xref, sn, cs, wall, ycon, tfric, slip, g
     if j < n:
         g[j - 1] += du * la
         g[j] += du * lb
-    side, cw = _contact_sides(q, j, n, wall, ycon)
     if slip[j]:
         for i in range(n + 1):
             c[i] = 0.0

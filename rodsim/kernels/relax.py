@@ -11,18 +11,15 @@ Status codes returned: 0 converged, 1 iteration limit, 2 diverged (non-finite st
 import numpy as np
 from numba import njit
 
-from .fillet import extremum_weight
 from .forces import generalized_forces, work_arrays
 from .geometry import constraint_rows, end_point
-from .mass import (STICK_RANK, apply_inverse, assemble_banded, diagonal_mass, factor_banded, quadratic_form,
-                   stick_correction, stick_springs)
+from .mass import (STICK_RANK, apply_inverse, assemble_banded, diagonal_mass, factor_banded, linearization,
+                   quadratic_form, stick_correction, stick_springs)
 
 CONVERGED, MAX_ITER, DIVERGED, CONSTRAINT_FAILED = 0, 1, 2, 3
 _CONSTRAINT_TOL = 1e-13   # |x_B - L|, |y_B| after projection, in L
 _NEWTON_ITERS = 30        # projection iterations before CONSTRAINT_FAILED
 _FIRE_DT_FLOOR = 1e-3      # FIRE never shrinks its step below this fraction of dt_max
-_MIN_COS = 0.2            # floor of cos(theta) in the linearized heights of the mass
-_NEAR_WALL = 0.01          # nodes within this fraction of h from a wall get its stiffness in the mass
 
 
 @njit(cache=True)
@@ -176,7 +173,7 @@ def relax(q, l, p, r, xref, tprev):
     m = n + 1
     ds = l / n
     x, y, sn, cs, fx, fy, normal, wall, ycon, tfric, slip = work_arrays(n)
-    wall_prev = np.full(n + 1, np.int8(9))
+    near_prev = np.full(n + 1, -1.0)
     near_wall = np.zeros(n + 1)
     Q = np.empty(m)
     Q_prev = np.zeros(m)
@@ -225,18 +222,12 @@ def relax(q, l, p, r, xref, tprev):
                 finite = False
         if not finite:
             return DIVERGED, it, residual, mu0, mu1, n_eval
-        # the mass includes the wall stiffness of nodes touching or nearly touching a wall, so that
-        # a node does not switch between a soft and a stiff metric as it chatters on and off the wall
+        linearization(q, cs, ycon, n, ds, p.h, dh, near_wall)
         changed = False
         for j in range(n + 1):
-            weight = extremum_weight(q, j, n) if j > 0 and abs(ycon[j]) > p.h * (1.0 - _NEAR_WALL) else 0.0
-            near = np.int8(weight * 2.0)
-            if near != wall_prev[j]:
+            if near_wall[j] != near_prev[j]:
                 changed = True
-                wall_prev[j] = near
-            near_wall[j] = weight
-        for i in range(n):
-            dh[i] = ds * max(cs[i], _MIN_COS)
+                near_prev[j] = near_wall[j]
         if r.mass == 0:  # the linearization follows the shape: refactor every iteration (O(n))
             assemble_banded(n, ds, dh, q, p.rigid_rot, p.beta, p.rigid_y, p.alpha, near_wall, p.k_wall, b0, b1, b2)
             factor_banded(b0, b1, b2, d, l1, l2)
@@ -272,7 +263,7 @@ def relax(q, l, p, r, xref, tprev):
             # the initial guess (previous load step at another length) may be off the manifold
             if not _restore(q, n, ds, p.L, kr, mjr, s_inv_r):
                 return CONSTRAINT_FAILED, it, residual, mu0, mu1, n_eval
-            wall_prev[:] = 9
+            near_prev[:] = -1.0
             continue
         residual, mu0, mu1 = _least_squares_residual(k, jac, Q, m, n, ds)
         if residual < r.tol:
