@@ -43,6 +43,9 @@ JUMP_FRACTION = 0.25    # a load step that moves some node by more than this fra
 RETRIES = 2             # a failed relaxation is tried again this many times ...
 RETRY_DT_FACTOR = 0.25  # ... each time with the pseudo-time step scaled by this
 FIRE_BITZEK_2006 = (5, 1.1, 0.5, 0.1, 0.99)  # N_min, f_inc, f_dec, alpha_start, f_alpha (PRL 97, 170201)
+PREDICTOR_POINTS = 3    # the starting guess of a load step extrapolates the last this many shapes (quadratic)
+NEWTON_PREDICTOR_POINTS = 2  # ... linearly for Newton: a local corrector, whose basin a quadratic guess
+                             # overshoots where the path has a kink (first contact: 173 iterations against 14)
 MAX_STEP_H = 0.1        # largest angle change per relaxation iteration, in units of h (rad)
 BLOWUP_ANGLE = 1.5      # rad: an angle beyond this in a channel means the relaxation diverged
 STRAIGHT_TOL = 1e-9     # l - L below this (L): the rod is straight (inextensible: F indeterminate)
@@ -129,10 +132,11 @@ def _attempts(q, q_plain, rp: RelaxParams):
 
     A failed relaxation is retried from the same guess with a smaller pseudo-time step: the
     equilibrium does not depend on it, only the transient's stability does. A failed Newton solve
-    (from the secant prediction) is retried from the last shape itself, then with FIRE.
+    (from the prediction ``q``) is retried from the last shape ``q_plain`` itself, then with FIRE
+    from the prediction (FIRE's own first attempt).
     """
     if rp.method == NEWTON:
-        return [(q, rp), (q_plain, rp), (q_plain, rp._replace(method=FIRE))][:RETRIES + 1]
+        return [(q, rp), (q_plain, rp), (q, rp._replace(method=FIRE))][:RETRIES + 1]
     return [(q, rp._replace(dt=rp.dt * RETRY_DT_FACTOR ** k)) for k in range(RETRIES + 1)]
 
 
@@ -234,12 +238,23 @@ def _slip_search(trial: _Equilibrium, target, dlA, hist: _History, rod: RodParam
     raise RelaxationError(f"the slip search at B did not reach F_B = {target:g} in {B_MAX_EVALS} relaxations")
 
 
-def _secant(q, q_prev, l, l_now, l_prev):
-    """The shape predicted at length l from the last two accepted shapes (Newton's starting guess):
-    linear in l through (l_prev, q_prev) and (l_now, q); just q if there is no usable pair."""
-    if q_prev is None or abs(l_now - l_prev) < STRAIGHT_TOL or not np.any(q_prev[:-1]):
-        return q
-    return q + (q - q_prev) * ((l - l_now) / (l_now - l_prev))
+def _predict(recent, l):
+    """The shape predicted at length l (the starting guess of every method): the Lagrange polynomial
+    in l through the last accepted shapes ``recent`` [(l_i, q_i)], oldest first (at most
+    PREDICTOR_POINTS, or NEWTON_PREDICTOR_POINTS, since the last jump), taken newest first and
+    skipping a repeated length (the turn of a load-unload cycle) or a straight rod; just the last
+    shape if fewer than two are usable. It is only where the solve starts: the friction history is
+    the last accepted step's whatever the guess."""
+    pts = []
+    for li, qi in reversed(recent):
+        if np.any(qi[:-1]) and all(abs(li - lj) > STRAIGHT_TOL for lj, _ in pts):
+            pts.append((li, qi))
+    if len(pts) < 2:
+        return recent[-1][1]
+    guess = np.zeros_like(pts[0][1])
+    for i, (li, qi) in enumerate(pts):
+        guess += qi * math.prod((l - lj) / (li - lj) for j, (lj, _) in enumerate(pts) if j != i)
+    return guess
 
 
 def _schedule(scene: Scene) -> np.ndarray:
@@ -281,7 +296,8 @@ def simulate(scene: Scene, progress: bool = False, stop=None) -> Result:
     hist = _History(np.linspace(0.0, L, n + 1), np.zeros(n + 1), 0.0, L, 0.0)
     q = np.zeros(n + 1)
     dlB = 0.0
-    q_prev, l_prev = None, None
+    recent = []      # the accepted (l, q) since the last jump, for _predict
+    predictor_points = NEWTON_PREDICTOR_POINTS if rp.method == NEWTON else PREDICTOR_POINTS
     rows, shapes = [], {k: [] for k in ("x", "y", "contact_x", "normal_force", "wall", "slipping", "theta_B",
                                             "B_slipping")}
     work_A = wall_work = clamp_work = 0.0
@@ -303,7 +319,7 @@ def simulate(scene: Scene, progress: bool = False, stop=None) -> Result:
                 eq = _straight(_relax_at(q, L, dlA, hist, rod, rp), -FBmax)
                 slipping, relaxations = True, 0
             else:
-                guess = _secant(q, q_prev, max(l_trial, L), hist.l, l_prev) if rp.method == NEWTON else q
+                guess = _predict(recent, max(l_trial, L)) if recent else q
                 eq = _relax_at(guess, max(l_trial, L), dlA, hist, rod, rp, q_plain=q)
                 relaxations = 1
                 if l_trial - L <= STRAIGHT_TOL:
@@ -357,7 +373,7 @@ def simulate(scene: Scene, progress: bool = False, stop=None) -> Result:
             FA_prev, dlA_prev = eq.FA, dlA
             dlB = new_dlB
             jump = switched or (bool(rows) and float(np.max(np.abs(eq.y - shapes["y"][-1]))) > JUMP_FRACTION * rod.h)
-            q_prev, l_prev = (None, None) if jump else (q, hist.l)
+            recent = ([] if jump else recent[1 - predictor_points:]) + [(eq.l, eq.q)]
             hist = _History(eq.x, eq.tfric, float(eq.q[n]), eq.l, dlA)
             q = eq.q
             total_iters += eq.iterations

@@ -92,7 +92,8 @@ def test_newton_converges_to_an_unstable_equilibrium():
 
 def test_a_failed_newton_solve_is_retried_and_recorded(monkeypatch):
     """A Newton solve that fails is retried from the last shape, then with FIRE: with every Newton
-    solve failing, the curve is FIRE's and every step (but the straight first one) counts as retried."""
+    solve failing, the curve is FIRE's (to its tolerance: the fallback starts from Newton's linear
+    prediction, FIRE's own run from its quadratic one) and every step counts as retried."""
     import rodsim.solver as solver
     from rodsim.kernels.newton import NO_DESCENT
 
@@ -103,7 +104,7 @@ def test_a_failed_newton_solve_is_retried_and_recorded(monkeypatch):
     monkeypatch.setattr(solver, "newton", failing)
     r = rodsim.simulate(_validation_scene("newton"))
     assert np.all(r.history["converged"])
-    assert np.array_equal(r.history["FA"], fire["FA"])
+    np.testing.assert_allclose(r.history["FA"], fire["FA"], rtol=1e-7)
     assert np.all(r.history["retries"] == 2)
     assert r.solver_stats["retried_steps"] == len(fire["FA"])
 
