@@ -8,10 +8,11 @@ tangent changes sign across node j the arc has an extremum, a top (a >= 0 >= b) 
 angles change. Lengths in L, angles in rad.
 """
 import numpy as np
-from numba import njit
+
+from .jit import kernel
 
 
-@njit(cache=True)
+@kernel
 def fillet_offset(a, b, ds):
     """Height g of the extremum of the fillet at a node (angles ``a`` before, ``b`` after it) above
     the node, ``g = ds sin(a/2) sin(b/2) / sin((a - b)/2)``, and its derivatives: ``(g, dg/da, dg/db)``.
@@ -26,7 +27,7 @@ def fillet_offset(a, b, ds):
     return ds * sa * sb / sc, -0.5 * ds * sb * sb / s2, 0.5 * ds * sa * sa / s2
 
 
-@njit(cache=True)
+@kernel
 def fillet_curvature(a, b, ds):
     """Second derivatives ``(g_aa, g_ab, g_bb)`` of the fillet offset g(a, b) of :func:`fillet_offset`."""
     c = 0.5 * (a - b)
@@ -43,7 +44,7 @@ def fillet_curvature(a, b, ds):
     return gaa, gab, gbb
 
 
-@njit(cache=True)
+@kernel
 def fillet_x(a, b, ds):
     """x of the fillet extremum at a node relative to the node (L), ``X = ds/2 sin((a + b)/2) /
     sin((a - b)/2)``, and its derivatives: returns ``(X, dX/da, dX/db)``; see :func:`fillet_offset`."""
@@ -54,7 +55,7 @@ def fillet_x(a, b, ds):
     return 0.5 * ds * np.sin(0.5 * (a + b)) / sc, -0.25 * ds * np.sin(b) / s2, 0.25 * ds * np.sin(a) / s2
 
 
-@njit(cache=True)
+@kernel
 def fillet_x_curvature(a, b, ds):
     """Second derivatives ``(X_aa, X_ab, X_bb)`` of the fillet extremum's x offset of :func:`fillet_x`."""
     c = 0.5 * (a - b)
@@ -68,7 +69,7 @@ def fillet_x_curvature(a, b, ds):
             0.25 * ds * np.sin(a) * cc / s3)
 
 
-@njit(cache=True)
+@kernel
 def extremum_weight(q, j, n):
     """Weight of node j as an extremum of the fillet curve: 1 where the segment angles q_{j-1}, q_j
     change sign, 1/2 where exactly one of them is zero, 0 elsewhere; the clamp node n counts 1."""
@@ -81,7 +82,7 @@ def extremum_weight(q, j, n):
     return 0.5 if (a == 0.0 or b == 0.0) else 1.0
 
 
-@njit(cache=True)
+@kernel
 def contact_material(q, j, n, ds):
     """Where the material at the contact of node j lies between nodes: ``(m, lam, dlam_a, dlam_b)``.
 
@@ -96,7 +97,7 @@ def contact_material(q, j, n, ds):
     return m, sign * X / ds, sign * Xa / ds, sign * Xb / ds
 
 
-@njit(cache=True)
+@kernel
 def contact_x(q, x, n, ds, xcon):
     """Fill xcon (n+1, L) with the x of each node's contact point: the fillet extremum where there
     is one (see :func:`walls`), the node itself elsewhere."""

@@ -10,13 +10,13 @@ Bending (a discrete elastica, second-order accurate): hinge moments
 ``E_b = sum M^2 / (2 k)`` with k = 2/ds at the ends and 1/ds inside.
 """
 import numpy as np
-from numba import njit
 
 from .fillet import contact_material, extremum_weight, fillet_offset
 from .geometry import node_positions
+from .jit import kernel
 
 
-@njit(cache=True)
+@kernel
 def bending(q, n, ds, rigid_rot, Q):
     """Add the bending forces to Q; return the bending energy (EI/L)."""
     kb = 1.0 / ds
@@ -37,7 +37,7 @@ def bending(q, n, ds, rigid_rot, Q):
     return energy
 
 
-@njit(cache=True)
+@kernel
 def clamp_rotation(q, n, beta, rigid_rot, Q):
     """Rotational clamp spring: moment -beta theta_B on q[n]; returns its energy."""
     if rigid_rot:
@@ -50,7 +50,7 @@ def clamp_rotation(q, n, beta, rigid_rot, Q):
 STICK_WINDOW = 2   # nodes on either side of a contact whose carried friction it takes over
 
 
-@njit(cache=True)
+@kernel
 def stick_trial(q, j, n, ds, weight, x, k_stick, xref, tprev):
     """Trial friction force of the stick spring of the contact at node j (weight w), EI/L^2, and the
     slip ``u`` it is computed from; returns ``(trial, u, m, lam, dlam_a, dlam_b)``.
@@ -70,7 +70,7 @@ def stick_trial(q, j, n, ds, weight, x, k_stick, xref, tprev):
     return weight * (carried - k_stick * u), u, m, lam, la, lb
 
 
-@njit(cache=True)
+@kernel
 def _stick(q, j, n, ds, weight, nj, x, k_stick, mu, xref, tprev, fx, tfric, slip, Q):
     """Return mapping of the stick spring at node j on the Coulomb cone ``|T| <= mu nj``; T acts on
     the contact's material point: ``(1 - lam) T`` on node j, ``lam T`` on m, and ``T (u_m - u_j)``
@@ -94,7 +94,7 @@ def _stick(q, j, n, ds, weight, nj, x, k_stick, mu, xref, tprev, fx, tfric, slip
         Q[j] += t * du * lb
 
 
-@njit(cache=True)
+@kernel
 def walls(q, x, y, n, ds, h, k_wall, k_stick, mu, xref, tprev, fx, fy, normal, wall, ycon, tfric, slip, Q):
     """Penalty wall contact on the rod's smooth curve, with a return-mapped Coulomb stick spring.
 
@@ -114,7 +114,8 @@ def walls(q, x, y, n, ds, h, k_wall, k_stick, mu, xref, tprev, fx, fy, normal, w
     (between node j and its neighbour), anchored where that material was at the end of the previous
     load step (``xref``), clipped to ``|T| <= mu N_j`` (return mapping; ``slip_j`` marks a clipped
     contact); ``tfric_j`` is the contact's friction force. The history thus advances with load steps
-    only, never with pseudo-time. Returns the penalty energy.
+    only, never with pseudo-time; ``xref, tprev`` None: frictionless (see :func:`friction_history`).
+    Returns the penalty energy.
     """
     energy = 0.0
     ycon[0] = y[0]
@@ -145,12 +146,12 @@ def walls(q, x, y, n, ds, h, k_wall, k_stick, mu, xref, tprev, fx, fy, normal, w
         normal[j] = nj
         wall[j] = side
         energy += 0.5 * sign * weight * k_wall * pen * pen
-        if mu > 0.0 and nj > 0.0:
+        if xref is not None and mu > 0.0 and nj > 0.0:
             _stick(q, j, n, ds, weight, nj, x, k_stick, mu, xref, tprev, fx, tfric, slip, Q)
     return energy
 
 
-@njit(cache=True)
+@kernel
 def clamp_spring(y, n, alpha, rigid_y, fy):
     """Transverse clamp spring: force -alpha y_B on node n; returns its energy."""
     if rigid_y:
@@ -159,7 +160,7 @@ def clamp_spring(y, n, alpha, rigid_y, fy):
     return 0.5 * alpha * y[n] * y[n]
 
 
-@njit(cache=True)
+@kernel
 def nodal_to_generalized(n, ds, sn, cs, fx, fy, Q):
     """Add the moments of nodal forces to Q: node j moves with every angle q_i, i < j."""
     cfx = 0.0
@@ -170,7 +171,7 @@ def nodal_to_generalized(n, ds, sn, cs, fx, fy, Q):
         Q[i] += ds * (cs[i] * cfy - sn[i] * cfx)
 
 
-@njit(cache=True)
+@kernel
 def work_arrays(n):
     """The nodal work arrays generalized_forces fills:
     ``(x, y, sn, cs, fx, fy, normal, wall, ycon, tfric, slip)``."""
@@ -179,13 +180,26 @@ def work_arrays(n):
             np.empty(n + 1, dtype=np.bool_))
 
 
-@njit(cache=True)
+def friction_history(p, xref, tprev):
+    """The friction history ``(xref, tprev)`` as the kernels take it: ``(None, None)`` for frictionless
+    walls (``p.mu = 0``), so that they are compiled without the friction code (see rodsim.kernels)."""
+    return (xref, tprev) if p.mu > 0.0 else (None, None)
+
+
 def generalized_forces(q, l, p, xref, tprev, x, y, sn, cs, fx, fy, normal, wall, ycon, tfric, slip, Q):
     """All forces at configuration q and length l; fills the work arrays, returns the elastic energy.
 
-    ``p`` is a RodParams. The returned energy is bending + clamp springs + wall penalty (friction is
-    not a potential and is left out).
+    ``p`` is a RodParams, ``xref, tprev`` (size n+1) the friction history (see :func:`walls`). The
+    returned energy is bending + clamp springs + wall penalty (friction is not a potential and is
+    left out). The Python entry of the kernel :func:`_generalized_forces`.
     """
+    return _generalized_forces(q, l, p, *friction_history(p, xref, tprev), x, y, sn, cs, fx, fy, normal, wall,
+                               ycon, tfric, slip, Q)
+
+
+@kernel
+def _generalized_forces(q, l, p, xref, tprev, x, y, sn, cs, fx, fy, normal, wall, ycon, tfric, slip, Q):
+    """:func:`generalized_forces`, with the friction history as :func:`friction_history` gives it."""
     n = p.n
     ds = l / n
     for j in range(n + 1):

@@ -1,9 +1,10 @@
 """Node positions and the end constraints of the rod, from the segment angles."""
 import numpy as np
-from numba import njit
+
+from .jit import kernel
 
 
-@njit(cache=True)
+@kernel
 def node_positions(q, n, ds, x, y, sn, cs):
     """Fill node coordinates ``x, y`` (n+1, L) and ``sn, cs`` = sin, cos of the n segment angles.
 
@@ -18,7 +19,7 @@ def node_positions(q, n, ds, x, y, sn, cs):
         y[i + 1] = y[i] + ds * sn[i]
 
 
-@njit(cache=True)
+@kernel
 def end_point(q, n, ds):
     """Position (x_B, y_B) of node n, the clamp end."""
     xb = 0.0
@@ -29,7 +30,7 @@ def end_point(q, n, ds):
     return xb, yb
 
 
-@njit(cache=True)
+@kernel
 def constraint_rows(n, ds, sn, cs, rigid_y, jac):
     """Jacobian of the end constraints with respect to q: row 0 is d x_B/dq, row 1 is d y_B/dq.
 

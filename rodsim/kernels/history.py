@@ -5,13 +5,13 @@ load step to the next: material enters at A, so the point now at arc length s wa
 at the end of the previous step. Its position there is the stick anchor of the wall friction.
 """
 import numpy as np
-from numba import njit
 
 from .fillet import contact_x
 from .forces import bending, generalized_forces, work_arrays
+from .jit import kernel
 
 
-@njit(cache=True)
+@kernel
 def material_reference(x_old, t_old, theta_b_old, n, l_old, l_new, feed_step, xref, tprev, cref):
     """For each node j of the new step: where its material was (``xref``, L), the friction force it
     carried (``tprev``, EI/L^2, interpolated) and the slope dx/ds there (``cref``).
@@ -40,7 +40,6 @@ def material_reference(x_old, t_old, theta_b_old, n, l_old, l_new, feed_step, xr
             tprev[j] = (1.0 - w) * t_old[i] + w * t_old[i + 1]
 
 
-@njit(cache=True)
 def equilibrium_state(q, l, p, xref, tprev):
     """Nodal state at configuration q: positions, contact and friction arrays, and energies.
 
@@ -50,6 +49,9 @@ def equilibrium_state(q, l, p, xref, tprev):
     see forces.stick_trial), ``fy`` the conservative vertical forces (walls, at the contact points;
     transverse clamp spring), ``e_bend`` the bending energy alone,
     ``e_total`` bending + clamp springs + wall penalty.
+
+    Plain Python: it runs once per solve, and as a kernel it would compile the whole force
+    computation once more.
     """
     n = p.n
     x, y, sn, cs, fx, fy, normal, wall, ycon, tfric, slip = work_arrays(n)

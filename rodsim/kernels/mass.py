@@ -13,15 +13,15 @@ of the same matrix in angle space, which bounds its spectrum and makes a pseudo-
 Band storage of a symmetric matrix: ``b0[k] = A[k,k]``, ``b1[k] = A[k,k+1]``, ``b2[k] = A[k,k+2]``.
 """
 import numpy as np
-from numba import njit
 
 from .fillet import contact_material, extremum_weight, fillet_offset
+from .jit import kernel
 
 NEAR_WALL = 0.01   # a contact point within this fraction of h from a wall puts its stiffness in the mass
 MIN_COS = 0.2      # floor of cos(theta) in the linearized heights of the mass
 
 
-@njit(cache=True)
+@kernel
 def linearization(q, cs, ycon, n, ds, h, dh, near):
     """Fill the shape the banded mass is linearized at: ``dh[i] = ds max(cos q_i, MIN_COS)`` (n) and
     ``near[j]`` (n+1), the weight of the contact at node j (forces.walls) where its contact point is
@@ -34,22 +34,22 @@ def linearization(q, cs, ycon, n, ds, h, dh, near):
         near[j] = extremum_weight(q, j, n) if abs(ycon[j]) > h * (1.0 - NEAR_WALL) else 0.0
 
 
-@njit(cache=True)
-def _add_term(b0, b1, b2, c, idx, a, m):
-    """Add c * a a^T for a sparse vector with entries a[0:m] at increasing indices idx[0:m]."""
+@kernel
+def _add_term(b0, b1, b2, c, first, a, m):
+    """Add c * a a^T for a sparse vector with entries a[0:m] at the consecutive indices first..first+m-1."""
     for r in range(m):
         for s in range(r, m):
             v = c * a[r] * a[s]
-            d = idx[s] - idx[r]
+            d = s - r
             if d == 0:
-                b0[idx[r]] += v
+                b0[first + r] += v
             elif d == 1:
-                b1[idx[r]] += v
+                b1[first + r] += v
             else:
-                b2[idx[r]] += v
+                b2[first + r] += v
 
 
-@njit(cache=True)
+@kernel
 def assemble_banded(n, ds, dh, q, rigid_rot, beta, rigid_y, alpha, in_contact, k_wall, b0, b1, b2):
     """Assemble A (size n+1, z-variables) for the contact set: ``in_contact[j]`` the weight of the
     contact at node j (see forces.walls), 0 for none; ds the segment length.
@@ -66,40 +66,32 @@ def assemble_banded(n, ds, dh, q, rigid_rot, beta, rigid_y, alpha, in_contact, k
     for k in range(n - 1):
         b2[k] = 0.0
     kb = 1.0 / ds
-    idx = np.zeros(3, dtype=np.int64)
     a = np.zeros(3)
-    # hinge 0 (feed hole): E = kb * theta_0^2
-    idx[0] = 0
-    a[0] = 1.0 / dh[0]
-    _add_term(b0, b1, b2, 2.0 * kb, idx, a, 1)
-    # interior hinges: theta_i - theta_{i-1}, with z_{-1} = 0
+    # hinge 0 (feed hole): E = kb * theta_0^2 with theta_0 = z_0 / dh_0
+    a0 = 1.0 / dh[0]
+    b0[0] += 2.0 * kb * a0 * a0
+    # interior hinges: theta_i - theta_{i-1}, with z_{-1} = 0: entries at z_{i-2} (if i >= 2), z_{i-1}, z_i
     for i in range(1, n):
         m = 0
         if i >= 2:
-            idx[m] = i - 2
             a[m] = 1.0 / dh[i - 1]
             m += 1
-        idx[m] = i - 1
         a[m] = -1.0 / dh[i] - 1.0 / dh[i - 1]
         m += 1
-        idx[m] = i
         a[m] = 1.0 / dh[i]
         m += 1
-        _add_term(b0, b1, b2, kb, idx, a, m)
+        _add_term(b0, b1, b2, kb, max(i - 2, 0), a, m)
     # hinge n (clamp): theta_B - theta_{n-1} = z_n - (z_{n-1} - z_{n-2}) / dh_{n-1}
     m = 0
     if n >= 2:
-        idx[m] = n - 2
         a[m] = 1.0 / dh[n - 1]
         m += 1
-    idx[m] = n - 1
     a[m] = -1.0 / dh[n - 1]
     m += 1
     if not rigid_rot:
-        idx[m] = n
         a[m] = 1.0
         m += 1
-    _add_term(b0, b1, b2, 2.0 * kb, idx, a, m)
+    _add_term(b0, b1, b2, 2.0 * kb, max(n - 2, 0), a, m)
     if rigid_rot:
         b0[n] = 1.0
     else:
@@ -113,21 +105,18 @@ def assemble_banded(n, ds, dh, q, rigid_rot, beta, rigid_y, alpha, in_contact, k
         g, ga, gb = fillet_offset(q[j - 1], q[j], ds)
         m = 0
         if j >= 2:
-            idx[m] = j - 2
             a[m] = -ga / dh[j - 1]
             m += 1
-        idx[m] = j - 1
         a[m] = 1.0 + ga / dh[j - 1] - gb / dh[j]
         m += 1
-        idx[m] = j
         a[m] = gb / dh[j]
         m += 1
-        _add_term(b0, b1, b2, in_contact[j] * k_wall, idx, a, m)
+        _add_term(b0, b1, b2, in_contact[j] * k_wall, max(j - 2, 0), a, m)
     if not rigid_y:
         b0[n - 1] += alpha
 
 
-@njit(cache=True)
+@kernel
 def factor_banded(b0, b1, b2, d, l1, l2):
     """LDL^T factorization of the SPD pentadiagonal matrix (b0, b1, b2); unit L with subdiagonals l1, l2."""
     m = b0.shape[0]
@@ -148,7 +137,7 @@ def factor_banded(b0, b1, b2, d, l1, l2):
         d[i] = di
 
 
-@njit(cache=True)
+@kernel
 def solve_banded(d, l1, l2, r, u):
     """Solve (L D L^T) u = r."""
     m = d.shape[0]
@@ -170,7 +159,7 @@ def solve_banded(d, l1, l2, r, u):
         u[i] = t
 
 
-@njit(cache=True)
+@kernel
 def apply_inverse(n, dh, mass, d, l1, l2, minv_diag, v, out, w, u):
     """out = M^-1 v (angle space, size n+1); w, u are scratch arrays of size n+1."""
     if mass == 1:
@@ -190,7 +179,7 @@ def apply_inverse(n, dh, mass, d, l1, l2, minv_diag, v, out, w, u):
     out[n] = u[n]
 
 
-@njit(cache=True)
+@kernel
 def quadratic_form(n, dh, mass, b0, b1, b2, minv_diag, v):
     """v^T M v (twice the kinetic energy of the pseudo-velocity v)."""
     if mass == 1:
@@ -216,7 +205,7 @@ def quadratic_form(n, dh, mass, b0, b1, b2, minv_diag, v):
     return s
 
 
-@njit(cache=True)
+@kernel
 def diagonal_mass(n, ds, rigid_rot, beta, rigid_y, alpha, in_contact, k_wall, minv_diag):
     """Inverse Gershgorin masses in angle space (the ``diagonal`` option)."""
     kb = 1.0 / ds
@@ -246,7 +235,7 @@ def diagonal_mass(n, ds, rigid_rot, beta, rigid_y, alpha, in_contact, k_wall, mi
 STICK_RANK = 6  # stuck wall nodes whose tangential spring enters the mass (largest normal forces first)
 
 
-@njit(cache=True)
+@kernel
 def stick_springs(n, ds, q, sn, normal, slip, mu, k_stick, mass, dh, d, l1, l2, minv, U, W, s_inv, w, u):
     """Add the stick springs of stuck wall nodes to the mass, as a low-rank update (Woodbury).
 
@@ -262,7 +251,7 @@ def stick_springs(n, ds, q, sn, normal, slip, mu, k_stick, mass, dh, d, l1, l2, 
     taken = np.zeros(n + 1, dtype=np.bool_)
     spring = np.zeros(STICK_RANK)
     for c in range(STICK_RANK):
-        best = -1
+        best = np.int64(-1)   # int64 from the start: a literal -1 would compile the calls below twice
         for j in range(1, n + 1):
             if normal[j] > 0.0 and not slip[j] and not taken[j] and (best < 0 or normal[j] > normal[best]):
                 best = j
@@ -292,7 +281,7 @@ def stick_springs(n, ds, q, sn, normal, slip, mu, k_stick, mass, dh, d, l1, l2, 
     return rank
 
 
-@njit(cache=True)
+@kernel
 def stick_correction(rank, W, s_inv, v, out):
     """out -= W^T s_inv W v: turns M^-1 v into (M + k U^T U)^-1 v."""
     if rank == 0:

@@ -22,11 +22,11 @@ then with FIRE.
 Cost per iteration: one stiffness assembly, O(n^2), and a dense solve, O(n^3).
 """
 import numpy as np
-from numba import njit
 
 from .fillet import contact_material, extremum_weight, fillet_curvature, fillet_offset, fillet_x_curvature
-from .forces import generalized_forces, nodal_to_generalized, work_arrays
+from .forces import _generalized_forces, friction_history, nodal_to_generalized, work_arrays
 from .geometry import constraint_rows
+from .jit import kernel
 from .relax import (CONSTRAINT_FAILED, CONVERGED, DIVERGED, MAX_ITER, _least_squares_residual, _mirror,
                     _restore, _scale_to_length, _schur)
 
@@ -41,7 +41,7 @@ _FILLET_TRUST = 0.5      # see _fillet_trust
 _ARMIJO = 1e-4           # sufficient decrease of the residual for a step to be accepted
 
 
-@njit(cache=True)
+@kernel
 def _contact_sides(q, j, n, wall, ycon):
     """(side, cw) of the contact at node j: the wall (+-1) and the signed weight of its penalty
     (+w for a contact, -w for a dip between two contacts; see forces.walls)."""
@@ -51,7 +51,7 @@ def _contact_sides(q, j, n, wall, ycon):
     return side, (w if top == side else -w)
 
 
-@njit(cache=True)
+@kernel
 def stiffness(q, l, p, active, x, xref, sn, cs, fx, fy, wall, ycon, tfric, slip, K):
     """Fill K (n+1 x n+1) with the tangent stiffness -dQ/dq, for the wall contacts ``active``.
 
@@ -61,8 +61,8 @@ def stiffness(q, l, p, active, x, xref, sn, cs, fx, fy, wall, ycon, tfric, slip,
     the fillet extremum, height ``ycon_j = y_j + g(q_{j-1}, q_j)``: its penalty ``cw k_wall`` (cw the
     signed weight) couples the gradient ``c = dy_j/dq + (g_a, g_b)`` as ``cw k_wall c c^T``, and its
     force f adds ``-f d^2 g``. Friction acts on the contact's material point (forces.stick_trial):
-    see :func:`_friction_stiffness`. The clamp node adds dfy/dy = -alpha. Friction makes K
-    non-symmetric.
+    see :func:`_friction_stiffness` (none if ``xref`` is None, see forces.friction_history). The clamp
+    node adds dfy/dy = -alpha. Friction makes K non-symmetric.
     """
     n = p.n
     ds = l / n
@@ -93,7 +93,7 @@ def stiffness(q, l, p, active, x, xref, sn, cs, fx, fy, wall, ycon, tfric, slip,
             side, cw = _contact_sides(q, j, n, wall, ycon)
             if j < n:    # the fillet's share of the contact
                 _fillet_stiffness(q, j, ds, p, side, cw, cs, ycon, K)
-            if p.mu > 0.0 and cw > 0.0:
+            if xref is not None and p.mu > 0.0 and cw > 0.0:
                 _friction_stiffness(q, j, ds, p, side, cw, x, xref, sn, cs, tfric, slip, g, c, K)
     # bending: E_b = kb q_0^2 + sum kb/2 (q_{i+1} - q_i)^2 + kb (theta_B - q_{n-1})^2
     K[0, 0] += 2.0 * kb
@@ -109,7 +109,7 @@ def stiffness(q, l, p, active, x, xref, sn, cs, fx, fy, wall, ycon, tfric, slip,
         K[n, n - 1] -= 2.0 * kb
 
 
-@njit(cache=True)
+@kernel
 def _fillet_stiffness(q, j, ds, p, side, cw, cs, ycon, K):
     """Add the terms of the contact at node j < n that its fillet offset g(q_{j-1}, q_j) brings:
     ``kk (dy g^T + g dy^T + g g^T) - f d^2 g`` (kk = cw k_wall, dy = dy_j/dq; side, cw of
@@ -132,7 +132,7 @@ def _fillet_stiffness(q, j, ds, p, side, cw, cs, ycon, K):
     K[j, j] += kk * gb * gb - f * gbb
 
 
-@njit(cache=True)
+@kernel
 def _friction_stiffness(q, j, ds, p, side, cw, x, xref, sn, cs, tfric, slip, g, c, K):
     """Add the friction terms of the contact at node j. Its force T acts on the material point
     ``u* = (1 - lam) u_j + lam u_m`` (forces.stick_trial) with gradient ``g = du*/dq``; so
@@ -187,7 +187,7 @@ def _friction_stiffness(q, j, ds, p, side, cw, x, xref, sn, cs, tfric, slip, g, 
         K[j, j] -= t * du * sign * xbb / ds
 
 
-@njit(cache=True)
+@kernel
 def _kkt_step(n, ds, p, mirror, k, jac, K, Q, mu0, mu1, sn, cs, damping, dq):
     """Solve the KKT system for the Newton step dq (size n+1); returns False if it is singular.
 
@@ -246,7 +246,7 @@ def _kkt_step(n, ds, p, mirror, k, jac, K, Q, mu0, mu1, sn, cs, damping, dq):
     return True
 
 
-@njit(cache=True)
+@kernel
 def _contact_step(q, l, p, mirror, k, jac, K, Q, mu0, mu1, work, xref, damping, dq):
     """The Newton step for the piecewise-linear model of the walls (an active-set loop).
 
@@ -279,7 +279,7 @@ def _contact_step(q, l, p, mirror, k, jac, K, Q, mu0, mu1, work, xref, damping, 
                 f = -side * cw * p.k_wall * (side * ycon[j] - p.h)
             else:            # the forces of a contact the step breaks, taken away
                 f = side * normal[j]
-                if tfric[j] != 0.0:
+                if xref is not None and tfric[j] != 0.0:
                     m, lam, la, lb = contact_material(q, j, n, ds)
                     dfx[j] -= (1.0 - lam) * tfric[j]
                     dfx[m] -= lam * tfric[j]
@@ -315,7 +315,7 @@ def _contact_step(q, l, p, mirror, k, jac, K, Q, mu0, mu1, work, xref, damping, 
     return True
 
 
-@njit(cache=True)
+@kernel
 def _fillet_trust(q, n, normal, dq, floor):
     """Largest step fraction that changes the two angles at each wall contact by at most
     ``_FILLET_TRUST`` times their difference (at least ``floor``, rad): the fillet's extremum height
@@ -330,7 +330,7 @@ def _fillet_trust(q, n, normal, dq, floor):
     return t
 
 
-@njit(cache=True)
+@kernel
 def _on_manifold(q, n, ds, p, mirror, jac, mj, s_inv, sn, cs):
     """Pull q back onto the end constraints along J^T (minimum norm); True on success."""
     for i in range(n):
@@ -350,7 +350,7 @@ def _on_manifold(q, n, ds, p, mirror, jac, mj, s_inv, sn, cs):
     return _restore(q, n, ds, p.L, kr, mj, s_inv)
 
 
-@njit(cache=True)
+@kernel
 def _residual(q, l, p, xref, tprev, work, Q, jac):
     """Generalized forces at q and the equilibrium residual after the best reaction.
 
@@ -358,7 +358,7 @@ def _residual(q, l, p, xref, tprev, work, Q, jac):
     x, y, sn, cs, fx, fy, normal, wall, ycon, tfric, slip = work
     n = p.n
     ds = l / n
-    generalized_forces(q, l, p, xref, tprev, x, y, sn, cs, fx, fy, normal, wall, ycon, tfric, slip, Q)
+    _generalized_forces(q, l, p, xref, tprev, x, y, sn, cs, fx, fy, normal, wall, ycon, tfric, slip, Q)
     k = constraint_rows(n, ds, sn, cs, p.rigid_y, jac)
     res, mu0, mu1 = _least_squares_residual(k, jac, Q, n + 1, n, ds)
     norm = 0.0
@@ -368,15 +368,21 @@ def _residual(q, l, p, xref, tprev, work, Q, jac):
     return np.sqrt(norm), res, mu0, mu1, k
 
 
-@njit(cache=True)
 def newton(q, l, p, r, xref, tprev):
     """Solve for equilibrium at fixed length l from the guess q (size n+1, modified in place).
 
     Same arguments and returns as :func:`rodsim.kernels.relax.relax`:
     ``(status, iterations, residual, mu_x, mu_y, force_evaluations)``; the residual is the same
     max-norm (EI/L^2) and the solve stops when it is below ``r.tol``. A stiffness assembly counts as
-    one force evaluation here (it costs about as much as n of them).
+    one force evaluation here (it costs about as much as n of them). The Python entry of the kernel
+    :func:`_newton`.
     """
+    return _newton(q, l, p, r, *friction_history(p, xref, tprev))
+
+
+@kernel
+def _newton(q, l, p, r, xref, tprev):
+    """:func:`newton`, with the friction history as forces.friction_history gives it."""
     n = p.n
     ds = l / n
     work = work_arrays(n)

@@ -9,10 +9,10 @@ Status codes returned: 0 converged, 1 iteration limit, 2 diverged (non-finite st
 ``blowup``), 3 constraint projection failed.
 """
 import numpy as np
-from numba import njit
 
-from .forces import generalized_forces, work_arrays
+from .forces import _generalized_forces, friction_history, work_arrays
 from .geometry import constraint_rows, end_point
+from .jit import kernel
 from .mass import (STICK_RANK, apply_inverse, assemble_banded, diagonal_mass, factor_banded, linearization,
                    quadratic_form, stick_correction, stick_springs)
 
@@ -22,7 +22,7 @@ _NEWTON_ITERS = 30        # projection iterations before CONSTRAINT_FAILED
 _FIRE_DT_FLOOR = 1e-3      # FIRE never shrinks its step below this fraction of dt_max
 
 
-@njit(cache=True)
+@kernel
 def _schur(k, jac, mj, m, s_inv):
     """s_inv = (J M^-1 J^T)^-1 for k = 1 or 2 constraint rows; returns False if singular."""
     s00 = 0.0
@@ -51,7 +51,7 @@ def _schur(k, jac, mj, m, s_inv):
     return True
 
 
-@njit(cache=True)
+@kernel
 def _project_out(k, jac, mj, s_inv, m, vec):
     """vec -= M^-1 J^T (J M^-1 J^T)^-1 J vec: the M-orthogonal projection on the tangent space."""
     j0 = 0.0
@@ -66,7 +66,7 @@ def _project_out(k, jac, mj, s_inv, m, vec):
         vec[i] -= mj[0, i] * nu0 + mj[1, i] * nu1
 
 
-@njit(cache=True)
+@kernel
 def _restore(q, n, ds, L, k, mj, s_inv):
     """Pull q back onto x_B = L (and y_B = 0): simplified Newton along M^-1 J^T; True on success."""
     for _ in range(_NEWTON_ITERS):
@@ -82,7 +82,7 @@ def _restore(q, n, ds, L, k, mj, s_inv):
     return False
 
 
-@njit(cache=True)
+@kernel
 def _mirror(vec, n):
     """Project on mirror-symmetric shapes about x = L/2: vec_i = -vec_{n-1-i} (and theta_B = 0)."""
     for i in range(n // 2):
@@ -94,7 +94,7 @@ def _mirror(vec, n):
     vec[n] = 0.0
 
 
-@njit(cache=True)
+@kernel
 def _scale_to_length(q, n, ds, L):
     """Scale the angles so that x_B = L (scalar Newton): the initial guess of a load step is the
     previous shape at another length, and shape amplitude grows like sqrt(l - L)."""
@@ -114,7 +114,7 @@ def _scale_to_length(q, n, ds, L):
         q[n] *= s
 
 
-@njit(cache=True)
+@kernel
 def _least_squares_residual(k, jac, Q, m, n, ds):
     """Residual force after the best constraint reaction: r = Q - J^T mu, mu = (J J^T)^-1 J Q.
 
@@ -148,7 +148,7 @@ def _least_squares_residual(k, jac, Q, m, n, ds):
     return res / ds, mu0, mu1
 
 
-@njit(cache=True)
+@kernel
 def _stick_energy(rank, U, k_stick, v):
     """v^T (k U^T U) v: the stick springs' share of v^T M v."""
     s = 0.0
@@ -160,15 +160,21 @@ def _stick_energy(rank, U, k_stick, v):
     return s
 
 
-@njit(cache=True)
 def relax(q, l, p, r, xref, tprev):
     """Relax the angles q (size n+1, modified in place) to equilibrium at fixed length l.
 
     ``p`` RodParams, ``r`` RelaxParams; ``xref, tprev`` (size n+1) are the friction history of the
     load step (see forces.walls). Returns
     ``(status, iterations, residual, mu_x, mu_y, force_evaluations)`` where mu_x (mu_y) is the
-    horizontal (vertical) force the rod exerts on the clamp, compression positive.
+    horizontal (vertical) force the rod exerts on the clamp, compression positive. The Python entry
+    of the kernel :func:`_relax`.
     """
+    return _relax(q, l, p, r, *friction_history(p, xref, tprev))
+
+
+@kernel
+def _relax(q, l, p, r, xref, tprev):
+    """:func:`relax`, with the friction history as forces.friction_history gives it."""
     n = p.n
     m = n + 1
     ds = l / n
@@ -214,7 +220,7 @@ def relax(q, l, p, r, xref, tprev):
         _mirror(q, n)
     _scale_to_length(q, n, ds, p.L)
     for it in range(r.max_iter + 1):
-        generalized_forces(q, l, p, xref, tprev, x, y, sn, cs, fx, fy, normal, wall, ycon, tfric, slip, Q)
+        _generalized_forces(q, l, p, xref, tprev, x, y, sn, cs, fx, fy, normal, wall, ycon, tfric, slip, Q)
         n_eval += 1
         finite = True
         for i in range(m):
@@ -233,8 +239,10 @@ def relax(q, l, p, r, xref, tprev):
             factor_banded(b0, b1, b2, d, l1, l2)
         elif changed:
                 diagonal_mass(n, ds, p.rigid_rot, p.beta, p.rigid_y, p.alpha, near_wall, p.k_wall, minv)
-        rank = stick_springs(n, ds, q, sn, normal, slip, p.mu, p.k_stick, r.mass, dh, d, l1, l2, minv,
-                             U_st, W_st, s_st, w, u)
+        rank = 0   # stuck contacts whose stick springs enter the mass: none without friction
+        if xref is not None:
+            rank = stick_springs(n, ds, q, sn, normal, slip, p.mu, p.k_stick, r.mass, dh, d, l1, l2, minv,
+                                 U_st, W_st, s_st, w, u)
         k = constraint_rows(n, ds, sn, cs, p.rigid_y, jac)
         for c in range(k):
             for i in range(m):
