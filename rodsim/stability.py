@@ -1,9 +1,14 @@
 """Stability indicator of an equilibrium: the lowest eigenvalue of the constrained stiffness.
 
 ``lambda_min`` of ``Z^T H Z v = lambda Z^T M Z v``, with H the Hessian of the Lagrangian
-``E + mu_x (x_B - L) + mu_y y_B`` (finite differences of the generalized forces, symmetrized: wall
-friction makes it slightly non-symmetric), Z a basis of the constraint tangent space and M the banded
-fictitious mass (the stiffness without axial load). Dimensionless: about 1 for a state held firmly by
+``E + mu_x (x_B - L) + mu_y y_B`` (finite differences of the generalized forces), Z a basis of the
+constraint tangent space and M the banded fictitious mass (the stiffness without axial load).
+Frictionless, H is symmetric (symmetrized against round-off) and lambda_min its lowest eigenvalue.
+With wall friction a slipping contact makes H non-symmetric (its friction force mu N follows N);
+lambda_min is then the real part of the eigenvalue with the lowest real part: a static (divergence)
+instability is where it crosses zero. Symmetrizing instead would be wrong there: the symmetric part
+of the friction coupling has negative eigenvalues of its own (-0.17 on scenarios/rolling_sliding_point
+with the indicator on, whose states the relaxation returns to when kicked: 35 false jumps). Dimensionless: about 1 for a state held firmly by
 bending and walls, 0 at a bifurcation or limit point, negative when the state is unstable. It is
 computed on the full space even for a mirror-restricted run, so it tells whether the symmetric branch
 is stable against asymmetric perturbations. Cost: 2n force evaluations and a dense n x n eigenproblem.
@@ -49,7 +54,8 @@ def _margin(q, l, p, xref, tprev, mu_x, mu_y, mode):
         dq = np.zeros(n + 1)
         dq[i] = _FD_STEP
         H[:, i] = -(_forces(q + dq, l, p, xref, tprev)[0][:dof] - _forces(q - dq, l, p, xref, tprev)[0][:dof]) / (2 * _FD_STEP)
-    H = 0.5 * (H + H.T)
+    if p.mu == 0.0:
+        H = 0.5 * (H + H.T)
     H[np.arange(n), np.arange(n)] -= ds * (mu_x * np.cos(q[:n]) + mu_y * np.sin(q[:n]))
     # mass: C^T A C with A pentadiagonal in the node heights (kernels.mass)
     b0, b1, b2 = np.empty(n + 1), np.empty(n + 1), np.empty(n + 1)
@@ -65,9 +71,15 @@ def _margin(q, l, p, xref, tprev, mu_x, mu_y, mode):
     if p.rigid_y:
         rows.append(np.r_[ds * np.cos(q[:n]), np.zeros(dof - n)])
     Z = scipy.linalg.null_space(np.array(rows))
-    lam, vec = scipy.linalg.eigh(Z.T @ H @ Z, Z.T @ M @ Z, subset_by_index=[0, 0])
+    if p.mu > 0.0:
+        ev, vecs = scipy.linalg.eig(Z.T @ H @ Z, Z.T @ M @ Z)
+        k = int(np.argmin(ev.real))
+        lam, vec = float(ev[k].real), vecs[:, k].real
+    else:
+        low, vecs = scipy.linalg.eigh(Z.T @ H @ Z, Z.T @ M @ Z, subset_by_index=[0, 0])
+        lam, vec = float(low[0]), vecs[:, 0]
     if not mode:
-        return float(lam[0])
+        return lam
     v = np.zeros(n + 1)
-    v[:dof] = Z @ vec[:, 0]
-    return float(lam[0]), v / v[np.argmax(np.abs(v))]
+    v[:dof] = Z @ vec
+    return lam, v / v[np.argmax(np.abs(v))]

@@ -6,12 +6,15 @@ the symmetric continuation is unstable against asymmetric perturbations, and a f
 an unstable state along its unstable mode) jumps to one off-centre contact there, at every segment
 count: physics, not an artifact of the mesh.
 """
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 import rodsim
 
 H = 0.05
+SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
 
 
 def _run(n, symmetry, feed_h2=3.6, steps=36):
@@ -52,3 +55,22 @@ def test_free_run_leaves_the_symmetric_branch_at_every_mesh(n):
     assert np.all(h["asymmetry"][after] > 0.1)
     assert np.all(h["stability"][after] > 0.0), "the off-centre state is stable"
     assert np.all(h["FA"][after] < jumps[0]["FA_before"])
+
+
+def test_with_sliding_friction_the_indicator_flags_no_stable_state():
+    """mu1 = 0.3 (scenarios/rolling_sliding_point.toml): the sliding contact makes the stiffness
+    non-symmetric, and its symmetric part had negative eigenvalues on stable sliding states (kicked,
+    the relaxation came back to them: 35 false jumps). The indicator is the lowest real part of the
+    non-symmetric problem: positive along the symmetric sliding contact, falling towards the end of
+    point contact, positive again on the off-centre branch; the run takes the one jump a run without
+    the indicator takes, at the same step, with the same curve."""
+    scene = rodsim.load_scenario(SCENARIOS / "rolling_sliding_point.toml")
+    plain = rodsim.simulate(scene.with_(**{"solver.stability": False}))
+    r = rodsim.simulate(scene.with_(**{"solver.stability": True}))
+    s = r.history["stability"]
+    assert np.nanmin(s) > 0.0
+    assert [j["step"] for j in r.solver_stats["jumps"]] == [j["step"] for j in plain.solver_stats["jumps"]]
+    np.testing.assert_allclose(r.history["FA"], plain.history["FA"], rtol=1e-7)
+    d = r.history["dlA"] / H ** 2
+    point = (r.history["pattern"] != "none") & (d < 2.95)
+    assert np.all(np.diff(s[point]) < 0), "the margin shrinks towards the end of point contact"
