@@ -14,6 +14,7 @@ or a coarse load step ending on the neighbouring equilibrium) pass since contact
 fillet extrema (forces.walls): the contact point rolls continuously and there is no neighbouring state.
 """
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -26,6 +27,7 @@ from rodsim.theory.branches import asymmetric_curve
 
 H = 0.05
 RTOL, ATOL = 1e-3, 1e-6
+SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
 RELAXATIONS = ("fire", "kinetic", "viscous")   # dynamic relaxations: dt is their pseudo-time step
 
 
@@ -248,3 +250,15 @@ def test_reference_is_the_continuation(off_centre_ref):
     side = 1 if float(run["regions"][rows[0]].split(":")[1]) > 0.5 else -1
     theory = asymmetric_curve(H, run["dlA"][rows], side=side)
     assert np.all(np.abs(run["FA"][rows] / theory.FA - 1.0) < 2e-3), (run["FA"][rows], theory.FA)
+
+
+def test_newton_leaves_the_near_neutral_saddle_on_unloading():
+    """scenarios/secondary_buckling.toml at 60 load steps each way, Newton: unloading from the
+    two-contact state near 10.2 h^2 Newton, a local corrector, converges to the contact-free S shape,
+    a saddle whose stability indicator is only -3e-5. With the neutral band of the indicator at 1e-4 the
+    branch switch never fired and the run returned the S shape's F_A unflagged (the stability map's two
+    silent cells); above the indicator's noise (< 1e-8) the band is 1e-5, and the step is a flagged
+    jump onto FIRE's curve."""
+    scene = rodsim.load_scenario(SCENARIOS / "secondary_buckling.toml").with_(**{"solver.stability": True})
+    ref = reference(scene, tol=1e-7)
+    assert_not_silent(solve(scene.with_(**{"solver.method": "newton"})), *ref)
