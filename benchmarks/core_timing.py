@@ -3,7 +3,8 @@
     python benchmarks/core_timing.py [--repeat 3] [--json benchmarks/results/core_timing.json]
 
 Reports, from one run on this machine: the solve time of the default scenario (N = 100, 200 load
-steps) for each relaxation method and mass (stability indicator off, then FIRE with it on), the best of ``--repeat`` runs, their ratios to the
+steps) for each relaxation method and mass (stability indicator off, then FIRE with it on, then FIRE
+and Newton with the bending energy's dispersion correction), the best of ``--repeat`` runs, their ratios to the
 default (FIRE, banded mass), the kernel compile time cold (empty Numba cache, in a subprocess)
 and warm (cache filled), and each run's largest F_A error against the elastica along the branches it
 took (rodsim.theory.followed_path_FA: symmetric where the run is, the off-centre branch where it is
@@ -36,8 +37,9 @@ def elastica_error(result) -> float:
         return float(np.nanmax(np.abs(h["FA"] / ref - 1.0)))
 
 ROOT = Path(__file__).resolve().parents[1]
-VARIANTS = [("fire", "banded", False), ("kinetic", "banded", False), ("viscous", "banded", False),
-            ("fire", "diagonal", False), ("newton", "banded", False), ("fire", "banded", True)]
+VARIANTS = [("fire", "banded", False, False), ("kinetic", "banded", False, False), ("viscous", "banded", False, False),
+            ("fire", "diagonal", False, False), ("newton", "banded", False, False), ("fire", "banded", True, False),
+            ("fire", "banded", False, True), ("newton", "banded", False, True)]   # (method, mass, stability, dispersion)
 
 
 def main(argv=None) -> int:
@@ -49,16 +51,17 @@ def main(argv=None) -> int:
 
     base = rodsim.load_scenario(ROOT / "scenarios" / "default.toml")
     rows = []
-    for method, mass, stability in (VARIANTS[:1] if args.variants == "default" else VARIANTS):
+    for method, mass, stability, dispersion in (VARIANTS[:1] if args.variants == "default" else VARIANTS):
         scene = base.with_(**{"solver.method": method, "solver.mass": mass, "solver.stability": stability,
-                              "solver.allow_unconverged": True})
+                              "rod.dispersion_correction": dispersion, "solver.allow_unconverged": True})
         best = None
         for _ in range(args.repeat):
             r = rodsim.simulate(scene)
             if best is None or r.timings["solve_s"] < best.timings["solve_s"]:
                 best = r
         st = best.solver_stats
-        rows.append({"method": method, "mass": mass, "stability": stability, "solve_s": best.timings["solve_s"],
+        rows.append({"method": method, "mass": mass, "stability": stability, "dispersion": dispersion,
+                     "solve_s": best.timings["solve_s"],
                      "iterations_per_step": st["iterations_per_step"], "unconverged_steps": st["unconverged_steps"],
                      "retried_steps": st["retried_steps"], "FA_error": elastica_error(best),
                      "load_steps": st["load_steps"], "max_strain": st["max_strain"]})
@@ -68,15 +71,19 @@ def main(argv=None) -> int:
         warm = compile_seconds(cache)
 
     print(f"default scenario: N = {base.rod.segments}, {rows[0]['load_steps']} load steps, one core")
-    print(f"{'method':9s} {'mass':9s} {'stability':9s} {'solve [s]':>10s} {'ratio':>7s} {'iter/step':>10s} {'unconverged':>12s} "
-          f"{'retried':>8s} {'F_A error':>10s}")
+    print(f"{'method':9s} {'mass':9s} {'stability':9s} {'dispersion':10s} {'solve [s]':>10s} {'ratio':>7s} {'iter/step':>10s} "
+          f"{'unconverged':>12s} {'retried':>8s} {'F_A error':>10s}")
     for row in rows:
-        print(f"{row['method']:9s} {row['mass']:9s} {str(row['stability']):9s} {row['solve_s']:10.3f} {row['solve_s'] / ref:7.2f} "
+        print(f"{row['method']:9s} {row['mass']:9s} {str(row['stability']):9s} {str(row['dispersion']):10s} "
+              f"{row['solve_s']:10.3f} {row['solve_s'] / ref:7.2f} "
               f"{row['iterations_per_step']:10.0f} {row['unconverged_steps']:12d} {row['retried_steps']:8d} "
               f"{row['FA_error']:10.2e}")
     print(f"compile: cold {cold:.2f} s, warm (cached) {warm:.2f} s, cold/warm = {cold / warm:.1f}")
     print(f"targets (issue 5): the cycle under 0.2 s after compilation, FIRE takes {ref:.3f} s; F_A within "
           f"0.3% of the elastica, FIRE's largest error {rows[0]['FA_error']:.2%}")
+    corrected = next((r for r in rows if r["dispersion"] and r["method"] == "fire"), None)
+    if corrected is not None:
+        print(f"  with rod.dispersion_correction: FIRE {corrected['solve_s']:.3f} s, largest error {corrected['FA_error']:.2%}")
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps({"variants": rows, "compile_cold_s": cold, "compile_warm_s": warm}, indent=2))

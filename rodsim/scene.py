@@ -64,14 +64,18 @@ class Channel:
 
 @dataclass(frozen=True)
 class Rod:
-    """The discretization: number of segments between A and B."""
+    """The discretization: number of segments between A and B, and whether the bending energy carries
+    the dispersion correction that makes the free phases fourth-order accurate (kernels.forces)."""
     segments: int = 100
+    dispersion_correction: bool = False
 
     def __post_init__(self):
         n = _number("rod.segments", self.segments, integer=True, high=MAX_SEGMENTS)
         if n < MIN_SEGMENTS:
             raise ScenarioError(f"rod.segments must be >= {MIN_SEGMENTS} to resolve the scene, got {n}")
         object.__setattr__(self, "segments", n)
+        if not isinstance(self.dispersion_correction, bool):
+            raise ScenarioError(f"rod.dispersion_correction must be true or false, got {self.dispersion_correction!r}")
 
 
 @dataclass(frozen=True)

@@ -26,7 +26,7 @@ from .accuracy import resolve as resolve_accuracy
 from .contact import find_regions, pattern_label, transitions
 from .errors import RelaxationError
 from .kernels.fillet import extremum_weight
-from .kernels.forces import stick_trial
+from .kernels.forces import DISPERSION, stick_trial
 from .kernels.history import equilibrium_state, material_reference
 from .kernels.params import MASSES, METHODS, RelaxParams, RodParams
 from .kernels.newton import NO_DESCENT, newton
@@ -64,7 +64,8 @@ def kernel_params(scene: Scene) -> tuple[RodParams, RelaxParams]:
     c, w, s, h = scene.clamp, scene.walls, scene.solver, scene.channel.h
     rod = RodParams(scene.rod.segments, h, w.stiffness, w.stick_stiffness, w.mu,
                     0.0 if math.isinf(c.alpha) else c.alpha, 0.0 if math.isinf(c.beta) else c.beta,
-                    math.isinf(c.alpha), math.isinf(c.beta), 1.0)
+                    math.isinf(c.alpha), math.isinf(c.beta), 1.0,
+                    DISPERSION if scene.rod.dispersion_correction else 0.0)
     dt = s.dt if s.dt > 0.0 else DEFAULT_DT[s.method]
     relax_params = RelaxParams(METHODS[s.method], MASSES[s.mass], dt, s.tol, s.max_iter, s.damping,
                                *FIRE_BITZEK_2006, s.symmetry == "mirror", MAX_STEP_H * h, BLOWUP_ANGLE)

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import rodsim
-from rodsim.kernels.forces import generalized_forces, work_arrays
+from rodsim.kernels.forces import DISPERSION, generalized_forces, work_arrays
 from rodsim.kernels.newton import newton, stiffness
 from rodsim.kernels.params import RodParams
 from rodsim.solver import kernel_params
@@ -25,13 +25,14 @@ def _forces(q, l, p, xref, tprev):
     return Q, work
 
 
-@pytest.mark.parametrize("mu, rigid", [(0.0, True), (0.3, True), (0.3, False)])
-def test_stiffness_is_the_derivative_of_the_forces(mu, rigid):
+@pytest.mark.parametrize("mu, rigid, dispersion", [(0.0, True, 0.0), (0.3, True, 0.0), (0.3, False, 0.0),
+                                                (0.0, True, DISPERSION), (0.3, False, DISPERSION)])
+def test_stiffness_is_the_derivative_of_the_forces(mu, rigid, dispersion):
     """K = -dQ/dq against central differences, on a wavy shape pressed into both walls: contacts at
-    fillet extrema, dips between touching tops, stuck and slipping wall nodes (friction) and the
-    clamp springs (elastic clamp)."""
+    fillet extrema, dips between touching tops, stuck and slipping wall nodes (friction), the
+    clamp springs (elastic clamp) and the bending energy's dispersion correction."""
     rng = np.random.default_rng(1)
-    p = RodParams(N, 0.008, 1e5, 3e4, mu, 50.0, 7.0, rigid, rigid, 1.0)
+    p = RodParams(N, 0.008, 1e5, 3e4, mu, 50.0, 7.0, rigid, rigid, 1.0, dispersion)
     l = 1.01
     s = (np.arange(N) + 0.5) / N
     q = np.append(0.3 * np.sin(10 * np.pi * s) + 0.2 * np.sin(40 * np.pi * s + 0.3), 0.0 if rigid else 0.05)

@@ -58,7 +58,7 @@ def equilibrium_state(q, l, p, xref, tprev):
     Q = np.empty(n + 1)
     e_total = generalized_forces(q, l, p, xref, tprev, x, y, sn, cs, fx, fy, normal, wall, ycon, tfric, slip, Q)
     scratch = np.zeros(n + 1)
-    e_bend = bending(q, n, l / n, p.rigid_rot, scratch)
+    e_bend = bending(q, n, l / n, p.rigid_rot, p.dispersion, scratch)
     xcon = np.empty(n + 1)
     contact_x(q, x, n, l / n, xcon)
     return x, y, normal, wall, xcon, ycon, tfric, slip, fx, fy, e_bend, e_total

@@ -14,7 +14,9 @@ RodParams = namedtuple(
         "rigid_y",    # clamp transversally rigid: y_B = 0 is a constraint
         "rigid_rot",  # clamp rotationally rigid: theta_B = 0
         "L",          # x of the clamp (1 in nondimensional units)
+        "dispersion",  # weight of the bending energy's dispersion correction (forces.bending): 0 off
     ],
+    defaults=(0.0,),
 )
 
 # Solution methods (three dynamic relaxations and Newton) and mass (preconditioner) choices, as
