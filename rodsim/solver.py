@@ -38,7 +38,7 @@ from .stability import stability_margin
 BRANCH_SWITCHES = 3     # at most this many kicks along an unstable mode in one load step
 BRANCH_KICK = 0.02      # kick amplitude along the unstable mode: largest angle change, in units of h (rad)
 UNSTABLE_TOL = 1e-5     # stability indicator below -UNSTABLE_TOL: unstable; its finite-difference noise is
-                        # < 1e-8 (default, secondary_buckling); 1e-4 let Newton keep a saddle at -3e-5
+                        # < 1e-8 (tests/test_branches.py); 1e-4 let Newton keep a saddle at -3e-5
 PENETRATION_LIMIT = 0.02  # a converged state deeper in a wall than this fraction of h is an error
 JUMP_FRACTION = 0.25    # a load step that moves some node by more than this fraction of h is a jump
 RETRIES = 2             # a failed relaxation is tried again this many times ...
@@ -46,7 +46,8 @@ RETRY_DT_FACTOR = 0.25  # ... each time with the pseudo-time step scaled by this
 FIRE_BITZEK_2006 = (5, 1.1, 0.5, 0.1, 0.99)  # N_min, f_inc, f_dec, alpha_start, f_alpha (PRL 97, 170201)
 PREDICTOR_POINTS = 3    # the starting guess of a load step extrapolates the last this many shapes (quadratic)
 NEWTON_PREDICTOR_POINTS = 2  # ... linearly for Newton: a local corrector, whose basin a quadratic guess
-                             # overshoots where the path has a kink (first contact: 173 iterations against 14)
+                             # overshoots where the path has a kink (first contact on test_newton's validation
+                             # scene: 173 iterations, a fall-back to FIRE, against 14)
 MAX_STEP_H = 0.1        # largest angle change per relaxation iteration, in units of h (rad)
 BLOWUP_ANGLE = 1.5      # rad: an angle beyond this in a channel means the relaxation diverged
 STRAIGHT_TOL = 1e-9     # l - L below this (L): the rod is straight (inextensible: F indeterminate)

@@ -8,8 +8,8 @@ With wall friction a slipping contact makes H non-symmetric (its friction force 
 lambda_min is then the real part of the eigenvalue with the lowest real part: a static (divergence)
 instability is where it crosses zero. Symmetrizing instead would be wrong there: the symmetric part
 of the friction coupling has negative eigenvalues of its own (-0.17 on scenarios/rolling_sliding_point
-with the indicator on, whose states the relaxation returns to when kicked: 35 false jumps). Dimensionless: about 1 for a state held firmly by
-bending and walls, 0 at a bifurcation or limit point, negative when the state is unstable. It is
+with the indicator on, whose states the relaxation returns to when kicked: 35 false jumps).
+Dimensionless: about 1 for a state held firmly by bending and walls, 0 at a bifurcation or limit point, negative when the state is unstable. It is
 computed on the full space even for a mirror-restricted run, so it tells whether the symmetric branch
 is stable against asymmetric perturbations. Cost: 2n force evaluations and a dense n x n eigenproblem.
 """
@@ -54,8 +54,6 @@ def _margin(q, l, p, xref, tprev, mu_x, mu_y, mode):
         dq = np.zeros(n + 1)
         dq[i] = _FD_STEP
         H[:, i] = -(_forces(q + dq, l, p, xref, tprev)[0][:dof] - _forces(q - dq, l, p, xref, tprev)[0][:dof]) / (2 * _FD_STEP)
-    if p.mu == 0.0:
-        H = 0.5 * (H + H.T)
     H[np.arange(n), np.arange(n)] -= ds * (mu_x * np.cos(q[:n]) + mu_y * np.sin(q[:n]))
     # mass: C^T A C with A pentadiagonal in the node heights (kernels.mass)
     b0, b1, b2 = np.empty(n + 1), np.empty(n + 1), np.empty(n + 1)
@@ -71,12 +69,13 @@ def _margin(q, l, p, xref, tprev, mu_x, mu_y, mode):
     if p.rigid_y:
         rows.append(np.r_[ds * np.cos(q[:n]), np.zeros(dof - n)])
     Z = scipy.linalg.null_space(np.array(rows))
+    Hz, Mz = Z.T @ H @ Z, Z.T @ M @ Z
     if p.mu > 0.0:
-        ev, vecs = scipy.linalg.eig(Z.T @ H @ Z, Z.T @ M @ Z)
+        ev, vecs = scipy.linalg.eig(Hz, Mz)
         k = int(np.argmin(ev.real))
         lam, vec = float(ev[k].real), vecs[:, k].real
     else:
-        low, vecs = scipy.linalg.eigh(Z.T @ H @ Z, Z.T @ M @ Z, subset_by_index=[0, 0])
+        low, vecs = scipy.linalg.eigh(0.5 * (Hz + Hz.T), Mz, subset_by_index=[0, 0])
         lam, vec = float(low[0]), vecs[:, 0]
     if not mode:
         return lam

@@ -74,3 +74,20 @@ def test_with_sliding_friction_the_indicator_flags_no_stable_state():
     d = r.history["dlA"] / H ** 2
     point = (r.history["pattern"] != "none") & (d < 2.95)
     assert np.all(np.diff(s[point]) < 0), "the margin shrinks towards the end of point contact"
+
+
+def test_the_indicator_noise_is_far_below_the_neutral_band(monkeypatch):
+    """rodsim.solver.UNSTABLE_TOL (1e-5) separates unstable states from neutral ones; it must sit well
+    above the indicator's own noise: its change when the finite-difference step of the Hessian goes from
+    3e-8 to 3e-7 rad, on the default scenario (free, point contact, off-centre branch, unloading) and on
+    secondary_buckling (both walls; measured < 1e-8 on both)."""
+    import rodsim.stability as st
+    from rodsim.solver import UNSTABLE_TOL
+    for name in ("default", "secondary_buckling"):
+        scene = rodsim.load_scenario(SCENARIOS / f"{name}.toml").with_(**{"solver.stability": True})
+        runs = []
+        for step in (3e-8, 3e-7):
+            monkeypatch.setattr(st, "_FD_STEP", step)
+            runs.append(rodsim.simulate(scene).history["stability"])
+        ok = np.isfinite(runs[0]) & np.isfinite(runs[1])
+        assert np.max(np.abs(runs[0][ok] - runs[1][ok])) < 1e-2 * UNSTABLE_TOL

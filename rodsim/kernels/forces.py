@@ -13,7 +13,8 @@ correction``, RodParams.dispersion = DISPERSION) the dispersion correction
 hinge springs alone carry a wave of wavenumber k with the stiffness (4/ds^2) sin^2(k ds/2) = k^2
 (1 - (k ds)^2/12 + ...), the O(ds^2) error of every buckling load and of the free shape's shortening;
 the correction with weight 1/12 adds (k ds)^2/12 k^2 and cancels it, which leaves O(ds^4) in the free
-phases (F_A of the free clamped-clamped elastica to 2e-7 at N = 100, against 3e-4 without it).
+phases (F_A of the free clamped-clamped elastica to 2.8e-6 at N = 50, against 1.3e-3 without it:
+tests/test_dispersion.py).
 """
 import numpy as np
 

@@ -108,17 +108,18 @@ def stiffness(q, l, p, active, x, xref, sn, cs, fx, fy, wall, ycon, tfric, slip,
         K[n - 1, n] -= 2.0 * kb
         K[n, n - 1] -= 2.0 * kb
     # the dispersion correction (forces.bending): (dispersion/ds) g g^T, g the gradient of phi_{i+1} - phi_i
-    c = p.dispersion * kb
-    idx = np.empty(4, dtype=np.int64)
-    val = np.empty(4)
-    for i in range(n if c > 0.0 else 0):
-        _, idx[0], val[0], idx[1], val[1] = hinge(q, i, n, p.rigid_rot)
-        _, idx[2], val[2], idx[3], val[3] = hinge(q, i + 1, n, p.rigid_rot)
-        val[0] = -val[0]
-        val[1] = -val[1]
-        for a in range(4):
-            for b in range(4):
-                K[idx[a], idx[b]] += c * val[a] * val[b]
+    if p.dispersion > 0.0:
+        c = p.dispersion * kb
+        idx = np.empty(4, dtype=np.int64)
+        val = np.empty(4)
+        for i in range(n):
+            _, idx[0], val[0], idx[1], val[1] = hinge(q, i, n, p.rigid_rot)
+            _, idx[2], val[2], idx[3], val[3] = hinge(q, i + 1, n, p.rigid_rot)
+            val[0] = -val[0]
+            val[1] = -val[1]
+            for a in range(4):
+                for b in range(4):
+                    K[idx[a], idx[b]] += c * val[a] * val[b]
 
 
 @kernel

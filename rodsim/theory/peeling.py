@@ -29,6 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .elastica import ElasticaStateError
 from .patterns import sym_line
 from .shooting import max_abs_y, newton, span
 
@@ -91,7 +92,6 @@ def elastica_peel_path(h: float, dlA: float, X) -> PeelPath:
     the sorted X. Near x1 the mode grows like sqrt(X - x1), so each guess scales the last state's
     kappa_A accordingly (the first from the linear law kappa_A = k^2 c). Every state is checked
     (residual, no wall crossed, kappa_j <= 0); one that fails raises ElasticaStateError."""
-    from .elastica import ElasticaStateError
     X = np.atleast_1d(np.asarray(X, dtype=float))
     k = 4 * PI * dlA / (3 * h**2)                                  # linear line contact: the guess
     line = sym_line(1 + dlA, h, np.array([k**2, -h * k**3 / (2 * PI), 2 * PI / k + dlA / 2]))
