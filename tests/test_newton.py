@@ -62,13 +62,19 @@ def _validation_scene(method, **changes):
                         solver=rodsim.Solver(method=method, symmetry="mirror", **changes))
 
 
-def test_newton_reaches_the_equilibria_fire_reaches():
-    """Free buckling and symmetric point contact: the same F_A at every step, in a few iterations."""
-    fire = rodsim.simulate(_validation_scene("fire")).history
-    result = rodsim.simulate(_validation_scene("newton"))
+@pytest.mark.parametrize("dispersion", [False, True])
+def test_newton_reaches_the_equilibria_fire_reaches(dispersion):
+    """Free buckling and symmetric point contact: the same F_A at every step, in a few iterations,
+    no step retried. (The first-contact step, whose free prediction passes the wall, made the
+    active-set loop cycle between holding the contact and not; with the dispersion correction it
+    failed twice and fell back to FIRE before the loop held both sets and the line search halved.)"""
+    changes = {"rod.dispersion_correction": dispersion}
+    fire = rodsim.simulate(_validation_scene("fire").with_(**changes)).history
+    result = rodsim.simulate(_validation_scene("newton").with_(**changes))
     h = result.history
     assert list(h["pattern"]) == list(fire["pattern"]) and "rolling_point" in set(h["pattern"])
     assert np.max(np.abs(h["FA"] / fire["FA"] - 1.0)) < 1e-6
+    assert result.solver_stats["retried_steps"] == 0
     assert result.solver_stats["iterations_per_step"] < 5          # FIRE needs about 85
 
 

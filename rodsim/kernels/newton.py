@@ -10,8 +10,9 @@ tangent of the return-mapped Coulomb friction, the clamp springs) and the KKT sy
 
 solved densely. The wall penalty inside each step is linearized with the contacts the step itself
 makes or breaks (:func:`_contact_step`); after the step q is pulled back onto the constraints, and
-the step is accepted if |Q - J^T mu| (least-squares reaction) drops; otherwise it is recomputed with
-Levenberg-Marquardt damping raised tenfold until it does.
+the step is accepted if |Q - J^T mu| (least-squares reaction) drops, at full length or halved up to
+_BACKTRACKS - 1 times; otherwise it is recomputed with Levenberg-Marquardt damping raised tenfold
+until it does.
 
 Unlike dynamic relaxation it converges to the nearest equilibrium whatever its stability (a saddle
 as readily as a minimum): run with the stability indicator to know which it found. It fails (status
@@ -38,6 +39,7 @@ _TOUCH = 1e-3            # a node closer to a wall than this fraction of h start
 _DAMP_START = 1e-6       # first Levenberg-Marquardt damping tried when a full Newton step fails ...
 _DAMP_MAX = 1.0          # ... raised tenfold up to this before NO_DESCENT
 _FILLET_TRUST = 0.5      # see _fillet_trust
+_BACKTRACKS = 3          # step halvings tried at each damping
 _ARMIJO = 1e-4           # sufficient decrease of the residual for a step to be accepted
 
 
@@ -267,7 +269,10 @@ def _contact_step(q, l, p, mirror, k, jac, K, Q, mu0, mu1, work, xref, damping, 
     extremum that does not touch now but whose predicted height passes the wall gets the force
     ``cw k_wall (|ycon| - h + dycon)`` already in this step, one that touches now but is predicted to
     leave gets none. Without it, a step from a shape touching at one node pushes its neighbours deep
-    into the wall and the damped steps crawl. Returns False if a KKT system is singular.
+    into the wall and the damped steps crawl. If the loop cycles between two sets (a contact whose
+    step with it held leaves the wall and whose step without it passes the wall: the kink of the
+    penalty lies inside the step), the step is taken with the union held, which the line search then
+    shortens. Returns False if a KKT system is singular.
     """
     x, y, sn, cs, fx, fy, normal, wall, ycon, tfric, slip = work
     n = p.n
@@ -278,6 +283,9 @@ def _contact_step(q, l, p, mirror, k, jac, K, Q, mu0, mu1, work, xref, damping, 
     q_mod = np.empty(n + 1)
     dfx = np.zeros(n + 1)
     dfy = np.zeros(n + 1)
+    start = active.copy()      # the set this pass starts from ...
+    before = active.copy()     # ... and the one the pass before started from
+    held = False
     for _ in range(_ACTIVE_SET_ITERS):
         stiffness(q, l, p, active, x, xref, sn, cs, fx, fy, wall, ycon, tfric, slip, K)
         for j in range(n + 1):
@@ -323,8 +331,13 @@ def _contact_step(q, l, p, mirror, k, jac, K, Q, mu0, mu1, work, xref, damping, 
             if hit != active[j]:
                 active[j] = hit
                 changed = True
-        if not changed:
+        if not changed or held:
             break
+        if np.array_equal(active, before):   # a two-cycle: hold the contacts of both sets
+            active |= start
+            held = True
+        before[:] = start
+        start[:] = active
     return True
 
 
@@ -431,8 +444,8 @@ def _newton(q, l, p, r, xref, tprev):
             return CONVERGED, it, residual, mu0, mu1, n_eval
         if it == max_iter:
             break
-        # a full step is tried with Levenberg-Marquardt damping raised tenfold until the residual
-        # drops (near-neutral modes, such as those of line contact, otherwise get huge steps whose
+        # a full step (then halved) is tried with Levenberg-Marquardt damping raised tenfold until the
+        # residual drops (near-neutral modes, such as those of line contact, otherwise get huge steps whose
         # second-order error the stiff walls amplify); then damping relaxes again
         for i in range(n + 1):
             q0[i] = q[i]
@@ -447,15 +460,19 @@ def _newton(q, l, p, r, xref, tprev):
                 big = max(big, abs(dq[i]))
             t = min(1.0, cap / big) if big > 0.0 else 1.0
             t = min(t, _fillet_trust(q0, n, work[6], dq, r.max_step))
-            for i in range(n + 1):
-                q[i] = q0[i] + t * dq[i]
-            if _on_manifold(q, n, ds, p, r.mirror, jac, mj, s_inv, sn, cs):
-                new_norm, new_res, new_mu0, new_mu1, k_new = _residual(q, l, p, xref, tprev, work, Q, jac)
-                n_eval += 1
-                if new_norm <= (1.0 - _ARMIJO * t) * norm:
-                    norm, residual, mu0, mu1, k = new_norm, new_res, new_mu0, new_mu1, k_new
-                    accepted = True
-                    break
+            for _ in range(_BACKTRACKS):
+                for i in range(n + 1):
+                    q[i] = q0[i] + t * dq[i]
+                if _on_manifold(q, n, ds, p, r.mirror, jac, mj, s_inv, sn, cs):
+                    new_norm, new_res, new_mu0, new_mu1, k_new = _residual(q, l, p, xref, tprev, work, Q, jac)
+                    n_eval += 1
+                    if new_norm <= (1.0 - _ARMIJO * t) * norm:
+                        norm, residual, mu0, mu1, k = new_norm, new_res, new_mu0, new_mu1, k_new
+                        accepted = True
+                        break
+                t *= 0.5
+            if accepted:
+                break
             # back to q0 (restores Q, jac and the work arrays there) and damp more
             for i in range(n + 1):
                 q[i] = q0[i]
