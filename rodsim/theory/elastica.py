@@ -35,6 +35,7 @@ TOL_B = 1e-9  # F_B = F_Bmax tolerance, relative to F_Bmax
 MAX_SUBSTEP = 0.025  # continuation sub-step in l (units of h^2): keeps Newton on the tracked branch
 SCAN_MIN_STEP = 1e-3  # the scan for the end of point contact halves a step down to this (h^2)
 SCAN_MAX = 20.0  # the scan stops at this dlA (h^2): end of the point contact not found
+LINE_SCAN_STEP = 0.1  # continuation step of the line contact toward secondary buckling (h^2)
 
 
 class ElasticaStateError(RuntimeError):
@@ -160,14 +161,33 @@ class _Path:
         h = self.h
         d1 = pt.rigid_first_contact(h)
         d2, s2 = pt.point_to_line(h, [16 * PI**2, -32 * PI**2 * h, 1 + 3 * h**2])
-        d3g = 1.5 * d2
-        d3, s3 = pt.secondary_buckling(h, [36 * PI**2, -108 * PI**2 * h, 1 / 3 + d3g / 2, 1 + d3g])
         _check(s2, h, 0.0, f"point -> line at dlA = {d2:.6g}")
+        d3, s3 = self._secondary_buckling(d2, s2)
         _check(s3, h, 0.0, f"secondary buckling at dlA = {d3:.6g}")
         FA1 = pt.rigid_free(d1).FA
         return [transition(d1, FA1, "none", "rolling_sliding_point", "first_contact"),
                 transition(d2, s2.FA, "rolling_sliding_point", "sliding_line", "point_to_line"),
                 transition(d3, s3.FA, "sliding_line", NOT_COMPUTED, "secondary_buckling")]
+
+    def _secondary_buckling(self, d2, s2):
+        """(dlA, state) where the symmetric line contact's flat buckles (P b^2 = 4 pi^2), from the
+        linear theory's guess; where that misses (h >~ 0.2: the guess 1.5 d2 lies short of 4.8 h^2), from
+        the line contact continued from the point-to-line state (d2, s2) in steps of LINE_SCAN_STEP h^2
+        until its flat's indicator P b^2 - 4 pi^2 turns positive."""
+        h = self.h
+        d3g = 1.5 * d2
+        d3, s3 = pt.secondary_buckling(h, [36 * PI**2, -108 * PI**2 * h, 1 / 3 + d3g / 2, 1 + d3g])
+        if s3.res < RES_MAX:
+            return d3, s3
+        z, d = [s2.z[1], s2.z[2], (1 + d2) / 2], d2
+        while d < SCAN_MAX * h**2:
+            d += LINE_SCAN_STEP * h**2
+            s = pt.sym_line(1 + d, h, z)
+            _check(s, h, 0.0, f"line contact at dlA = {d:.6g}")
+            z = s.z
+            if s.info["sb"] > 0.0:
+                return pt.secondary_buckling(h, [*z, 1 + d])
+        raise ElasticaStateError(f"h = {h:g}: no secondary buckling of the line contact below {SCAN_MAX:g} h^2")
 
     def _elastic_events(self):
         h, ta, tb = self.h, self.ta, self.tb

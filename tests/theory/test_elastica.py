@@ -106,3 +106,27 @@ def test_protrusion_plateau():
     assert np.allclose(c.FA[slip][1:], FBmax)
     assert np.allclose(np.diff(c.dlB[slip][1:]), np.diff(c.dlA[slip][1:]))
     assert np.all(c.FA[~slip] <= FBmax + 1e-9)
+
+
+def test_secondary_buckling_at_the_widest_channel(monkeypatch):
+    """At h = 0.2 (channel.h's upper bound) the linear theory's guess for secondary buckling
+    (1.5 x the point-to-line feed) misses and the event is found by continuing the line contact
+    (it used to raise ElasticaStateError for any feed, breaking benchmarks/accuracy_model.py).
+    The continuation is checked where the guess works: at h = 0.15 both give the same state."""
+    t = {e["event"]: e for e in elastica_curve(0.2, [0.0]).transitions}
+    assert 4.5 < t["secondary_buckling"]["dlA"] / 0.2**2 < 5.0          # 4.825 h^2
+    direct = elastica_curve(0.15, [0.0]).transition("secondary_buckling")
+    solve = pt.secondary_buckling
+    calls = []
+
+    def first_guess_fails(h, z0):
+        calls.append(z0)
+        d, s = solve(h, z0)
+        if len(calls) == 1:
+            s.res = np.inf
+        return d, s
+    monkeypatch.setattr(pt, "secondary_buckling", first_guess_fails)
+    continued = elastica_curve(0.15, [0.0]).transition("secondary_buckling")
+    assert len(calls) == 2
+    assert continued["dlA"] == pytest.approx(direct["dlA"], rel=1e-9)
+    assert continued["FA"] == pytest.approx(direct["FA"], rel=1e-9)
