@@ -13,7 +13,8 @@ The sweep file (TOML; these names are a contract other tools read)::
 Output directory::
 
     DIR/points/<key>.json   one file per finished point (ok or failed), written atomically as it
-                            completes; <key> is a stable hash of the base scenario and the point
+                            completes; <key> is a stable hash of the scene the point resolves to
+                            (point_key)
     DIR/results.csv         one row per point, rebuilt atomically from DIR/points at the end: the swept
                             keys (named as in the file), ``status`` (ok, failed), ``error``, the metric
                             columns of :data:`rodsim.metrics.COLUMNS`, ``key``, ``elapsed_s``
@@ -79,8 +80,18 @@ def _canonical(value):
 
 
 def point_key(base: dict, point: dict) -> str:
-    """A stable hash (16 hex digits) of the base scenario table and the point's values."""
-    text = json.dumps({"base": _canonical(base), "point": _canonical(dict(point))}, sort_keys=True)
+    """A stable hash (16 hex digits) of the scene a point runs: the base scenario table with the
+    point's values, resolved to every setting, defaults included (so a resumed sweep does not reuse
+    points computed under a default that has since changed, and a value given explicitly equal to its
+    default is the same point); a point that does not resolve (ScenarioError) is keyed by the table
+    and its values."""
+    from .errors import ScenarioError
+    from .scene import scene_from_dict
+    try:
+        what = {"scene": scene_from_dict(copy.deepcopy(base)).with_(**point).to_dict()}
+    except ScenarioError:
+        what = {"base": base, "point": dict(point)}
+    text = json.dumps(_canonical(what), sort_keys=True)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 

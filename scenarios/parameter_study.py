@@ -32,9 +32,12 @@ PATTERNS = ["none", "rolling_point", "rolling_sliding_point", "rolling_line", "s
 
 
 def _table(out):
-    """One dict per point: its full parameters (defaults of the reference filled in), record."""
+    """One dict per point of the sweep: its full parameters (defaults of the reference filled in),
+    record. Records in ``out`` of points no longer in the sweep (another sweep file, or a scene whose
+    defaults have changed: rodsim.sweep.point_key) are left out."""
+    sweep, records = load_sweep(SWEEP), load_records(out)
     rows = []
-    for rec in load_records(out).values():
+    for rec in (records[k] for k in map(sweep.key_of, sweep.points) if k in records):
         p = dict(REF)
         p.update({k: (math.inf if v == "inf" else v) for k, v in rec["point"].items()})
         rows.append((p, rec))

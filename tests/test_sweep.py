@@ -121,3 +121,18 @@ def test_scheduler_without_distributed(tmp_path, monkeypatch, capsys):
     assert main(["sweep", str(path), "--out", str(tmp_path / "o"), "--scheduler", "tcp://127.0.0.1:9",
                  "--quiet"]) == 2
     assert "needs the 'distributed' package" in capsys.readouterr().err
+
+
+def test_a_point_is_keyed_by_the_scene_it_runs(monkeypatch):
+    """The resume key hashes the resolved scene, defaults included: a value given equal to its default
+    is the same point, and a changed default makes every point new (a resumed sweep reran the old
+    model's points after rod.dispersion_correction became the default)."""
+    from rodsim.scene import Rod
+    from rodsim.sweep import point_key
+    base = {"rod": {"segments": 101}}
+    default = point_key(base, {})
+    assert point_key(base, {"rod.dispersion_correction": True}) == default
+    assert point_key(base, {"rod.dispersion_correction": False}) != default
+    monkeypatch.setattr(Rod.__init__, "__defaults__", (100, False))
+    assert point_key(base, {}) == point_key(base, {"rod.dispersion_correction": False}) != default
+    assert point_key(base, {"channel.h": -1.0}) != point_key(base, {"channel.h": -2.0})   # unresolvable
