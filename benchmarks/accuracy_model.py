@@ -2,7 +2,7 @@
 
     python benchmarks/accuracy_model.py [--quick] [--workers 2] [--cache FILE] [--no-verify | --verify-only]
 
-~6 min on 2 cores (--quick: ~20 s, a check of the script). Writes benchmarks/results/accuracy_model.json
+~2 min on 2 cores (--quick: ~20 s, a check of the script). Writes benchmarks/results/accuracy_model.json
 (``accuracy_model_quick.json`` with --quick), prints the tables and the constants of rodsim/accuracy.py.
 Workflow: run it (or ``--no-verify``), copy the printed constants into rodsim/accuracy.py, then
 ``--verify-only`` (keeps the JSON's measurements and fit) checks the shipped constants against the fit

@@ -4,11 +4,12 @@
 
 Reports, from one run on this machine: the solve time of the default scenario (N = 100, 200 load
 steps) for each relaxation method and mass (stability indicator off, then FIRE with it on, then FIRE
-and Newton with the bending energy's dispersion correction), the best of ``--repeat`` runs, their ratios to the
+and Newton without the bending energy's dispersion correction, which is on by default), the best of
+``--repeat`` runs, their ratios to the
 default (FIRE, banded mass), the kernel compile time cold (empty Numba cache, in a subprocess)
 and warm (cache filled), and each run's largest F_A error against the elastica along the branches it
-took (rodsim.theory.followed_path_FA: symmetric where the run is, the off-centre branch where it is
-off centre). Machines are shared and noisy: compare the ratios, not absolute times.
+took (rodsim.validation.followed_path_error: symmetric where the run is, the off-centre branch where
+it is off centre). Machines are shared and noisy: compare the ratios, not absolute times.
 """
 from __future__ import annotations
 
@@ -17,29 +18,14 @@ import json
 import tempfile
 from pathlib import Path
 
-import numpy as np
-
 import rodsim
-from rodsim.theory import followed_path_FA
+from rodsim.validation import followed_path_error
 from speed_accuracy import compile_seconds   # the same compile probe
 
-OFF_CENTRE = 0.1   # history "asymmetry" (in h) above which a step is on the off-centre branch
-
-
-def elastica_error(result) -> float:
-    """max |F_A / F_A,elastica - 1| over the run's load steps, along the branches it took."""
-    h = result.history
-    off = h["asymmetry"] > OFF_CENTRE
-    x0 = [float(r.split(":")[1]) for r, o in zip(h["regions"], off) if o and r]
-    side = 1 if x0 and np.mean(x0) > 0.5 else -1
-    ref = followed_path_FA(result.scene.channel.h, h["dlA"], off, side)
-    with np.errstate(invalid="ignore"):    # the straight rod at dlA = 0: 0 / 0
-        return float(np.nanmax(np.abs(h["FA"] / ref - 1.0)))
-
 ROOT = Path(__file__).resolve().parents[1]
-VARIANTS = [("fire", "banded", False, False), ("kinetic", "banded", False, False), ("viscous", "banded", False, False),
-            ("fire", "diagonal", False, False), ("newton", "banded", False, False), ("fire", "banded", True, False),
-            ("fire", "banded", False, True), ("newton", "banded", False, True)]   # (method, mass, stability, dispersion)
+VARIANTS = [("fire", "banded", False, True), ("kinetic", "banded", False, True), ("viscous", "banded", False, True),
+            ("fire", "diagonal", False, True), ("newton", "banded", False, True), ("fire", "banded", True, True),
+            ("fire", "banded", False, False), ("newton", "banded", False, False)]   # (method, mass, stability, dispersion)
 
 
 def main(argv=None) -> int:
@@ -63,7 +49,7 @@ def main(argv=None) -> int:
         rows.append({"method": method, "mass": mass, "stability": stability, "dispersion": dispersion,
                      "solve_s": best.timings["solve_s"],
                      "iterations_per_step": st["iterations_per_step"], "unconverged_steps": st["unconverged_steps"],
-                     "retried_steps": st["retried_steps"], "FA_error": elastica_error(best),
+                     "retried_steps": st["retried_steps"], "FA_error": followed_path_error(best),
                      "load_steps": st["load_steps"], "max_strain": st["max_strain"]})
     ref = rows[0]["solve_s"]
     with tempfile.TemporaryDirectory() as cache:
@@ -81,9 +67,9 @@ def main(argv=None) -> int:
     print(f"compile: cold {cold:.2f} s, warm (cached) {warm:.2f} s, cold/warm = {cold / warm:.1f}")
     print(f"targets (issue 5): the cycle under 0.2 s after compilation, FIRE takes {ref:.3f} s; F_A within "
           f"0.3% of the elastica, FIRE's largest error {rows[0]['FA_error']:.2%}")
-    corrected = next((r for r in rows if r["dispersion"] and r["method"] == "fire"), None)
-    if corrected is not None:
-        print(f"  with rod.dispersion_correction: FIRE {corrected['solve_s']:.3f} s, largest error {corrected['FA_error']:.2%}")
+    plain = next((r for r in rows if not r["dispersion"] and r["method"] == "fire"), None)
+    if plain is not None:
+        print(f"  without rod.dispersion_correction: FIRE {plain['solve_s']:.3f} s, largest error {plain['FA_error']:.2%}")
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps({"variants": rows, "compile_cold_s": cold, "compile_warm_s": warm}, indent=2))

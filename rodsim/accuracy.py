@@ -45,32 +45,36 @@ Error model (benchmarks/accuracy_model.py, data and fit in benchmarks/results/ac
 with N = rod.segments and (C(h), p) for the scene's :func:`regime`:
 
 * ``rigid_free``: rigid clamp fed no further than FREE_MARGIN x the elastica's first contact (free
-  buckling only, no wall penalty): p = 2, C = 3.3;
+  buckling only, no wall penalty): p = 3.66 (least squares over N = 51..801; 3.1-4.0 per h: the
+  bending energy's dispersion correction, on by default, makes the free phases fourth order; the
+  error flattens near 1e-9 from N = 401 on, which lowers the fit at large h), C = 6.5..28;
 * ``rigid_contact``: rigid clamp through point contact. The error peaks just after first contact,
   where F_A(Delta_lA) is steep. Its discretization part (F_A extrapolated to rigid walls, 1/k = 0,
-  from runs at two wall stiffnesses) falls as N^-2 (least squares 1.997 over N = 51..801, the scheme's
-  order), C = 53..58. The penalty part, 3.2e-4..4.2e-4 at the default stiffness, does not fall with N
-  and peaks later in point contact, not where the discretization part does, so the model (their sum)
-  is 1.03-1.29x the measured error. It is twice the former node contact's: the mirror-symmetric
-  contact is one fillet extremum (the level middle segment, two nodes of weight 1/2), one spring,
-  where it was two touching nodes (penetration 4.9e-5 h against 2.4e-5 h). (The former order 2.18
-  came from fitting the error less D/k, which underestimates the discretization part where the two
-  are of one size; the order 1.71 of the README's convergence table is that of their sum, on a grid
-  that misses the peak.)
-* ``elastic``: any finite alpha or beta: p = 2 (least squares 2.001 over N = 51..801), C = 59..66.
-  Its penalty part is the rigid clamp's D, the largest of any clamp (an elastic clamp's D is
+  from runs at two wall stiffnesses) falls as N^-2 (least squares 2.004 over N = 51..801), C =
+  49..56, hardly less than without the dispersion correction (53..58): the error there is the
+  contact's, not the bending's (the fillet curve through which the wall acts runs inside the
+  polygon's circumscribed curve by about ds^2 kappa / 8, which delays first contact by O(ds^2)).
+  The penalty part, 3.2e-4..4.2e-4 at the default stiffness, does not fall with N and peaks later
+  in point contact, not where the discretization part does, so the model (their sum) is 1.03-1.63x
+  the measured error (the most where the two are of one size, N ~ 401). It is twice the former node
+  contact's: the mirror-symmetric contact is one fillet extremum (the level middle segment, two nodes
+  of weight 1/2), one spring, where it was two touching nodes (penetration 4.9e-5 h against 2.4e-5
+  h). (The order of the README's convergence table mixes the N^-2 part with the N-independent
+  penalty part, on a grid that misses the peak.)
+* ``elastic``: any finite alpha or beta: p = 2.01 (least squares 2.005 over N = 51..801), C =
+  61..68. Its penalty part is the rigid clamp's D, the largest of any clamp (an elastic clamp's D is
   0.02-0.84 of it, growing toward it as the clamp stiffens), so where the penalty part dominates
-  (N >= 401) the model is up to 1.9x the worst measured clamp's error (1.5x at h = 0.05, where the
-  nearly rigid clamp (1e4, 1e3) was measured).
+  (N >= 401) the model is up to 2.1x the worst measured clamp's error.
 
 C(h) is the upper envelope of the measured discretization errors times N^p, per fitted h, corrected
-for peaks between load steps (measured on 0.001 h^2 grids: factors 1.002..1.058 rigid, up to 1.017
-elastic); between fitted h the larger neighbour is used. D(h) is the largest measured over N and
-clamps (it grows with N by 29% from N = 17 to 101, by 0.7% from 101 to 801). SAFETY = 1.5 covers
-interpolation in h and N and clamps between the fitted ones; on held-out scenes (h = 0.03, 0.07, 0.15
-rigid; three other elastic clamps) the measured error was 0.46-0.60 of the request (rigid) and
-0.05-0.66 (elastic). The wall penalty sets the finest reachable accuracy: about 7e-4 at the default
-walls.stiffness 1e7 (5.5e-4 at h = 0.2; :func:`smallest_accuracy`), twice the node contact's 3.5e-4.
+for peaks between load steps (measured on 0.001 h^2 grids: factors 1.00..1.13 rigid, the largest at
+N = 17, up to 1.03 elastic); between fitted h the larger neighbour is used. D(h) is the largest
+measured over N and clamps (it grows with N by 5% from N = 17 to 51, then falls by 0.3% to 801).
+SAFETY = 1.5 covers interpolation in h and N and clamps between the fitted ones; on held-out scenes
+(h = 0.03, 0.07, 0.15 rigid; three other elastic clamps) the measured error was 0.39-0.58 of the
+request (rigid) and 0.05-0.65 (elastic). The wall penalty sets the finest reachable accuracy:
+about 7e-4 at the default walls.stiffness 1e7 (5.5e-4 at h = 0.2; :func:`smallest_accuracy`), twice
+the node contact's 3.5e-4.
 """
 from __future__ import annotations
 
@@ -83,14 +87,14 @@ from .scene import MAX_SEGMENTS, MIN_SEGMENTS, MAX_TOL, Contact, Scene
 # ---- fit: benchmarks/results/accuracy_model.json. Constants rounded up from the fit, p to 2 decimals.
 # (p, ((h, C), ...), n_max, p_beyond): relative F_A error (max over the load curve) at rigid walls (the
 # discretization part) = C(h) N^-p up to the largest fitted segment count n_max, as N^-p_beyond beyond it
-RIGID_FREE = (2.0, ((0.01, 3.29), (0.02, 3.29), (0.05, 3.29), (0.1, 3.3), (0.2, 3.3)), 801, 2.0)
-RIGID_CONTACT = (2.0, ((0.01, 53.0), (0.02, 53.2), (0.05, 53.4), (0.1, 54.4), (0.2, 58.3)), 801, 2.0)
-ELASTIC = (2.0, ((0.01, 58.7), (0.02, 58.7), (0.05, 59.0), (0.1, 60.3), (0.2, 65.5)), 801, 2.0)
+RIGID_FREE = (3.66, ((0.01, 6.53), (0.02, 6.53), (0.05, 6.53), (0.1, 10.6), (0.2, 28.0)), 801, 2.0)
+RIGID_CONTACT = (2.0, ((0.01, 49.2), (0.02, 49.3), (0.05, 49.6), (0.1, 50.8), (0.2, 55.8)), 801, 2.0)
+ELASTIC = (2.01, ((0.01, 60.6), (0.02, 60.7), (0.05, 61.2), (0.1, 62.7), (0.2, 68.4)), 801, 2.0)
 # ((h, D), ...): the wall-penalty error D(h) / walls.stiffness (with wall contact; the rigid clamp's, the
 # largest of any clamp)
-PENALTY_D = ((0.01, 4200.0), (0.02, 4190.0), (0.05, 4130.0), (0.1, 3910.0), (0.2, 3230.0))
+PENALTY_D = ((0.01, 4210.0), (0.02, 4200.0), (0.05, 4140.0), (0.1, 3930.0), (0.2, 3230.0))
 # the tolerance error: C_TOL * solver.tol / h
-C_TOL = 0.018
+C_TOL = 0.0155
 # ((h, Delta_lA / h^2 at the elastica's first contact, rigid clamp), ...): rounded down
 FIRST_CONTACT_H2 = ((0.01, 2.4671), (0.02, 2.4664), (0.05, 2.4617), (0.1, 2.4449), (0.2, 2.3822))
 # ---- choices

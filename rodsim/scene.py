@@ -67,7 +67,7 @@ class Rod:
     """The discretization: number of segments between A and B, and whether the bending energy carries
     the dispersion correction that makes the free phases fourth-order accurate (kernels.forces)."""
     segments: int = 100
-    dispersion_correction: bool = False
+    dispersion_correction: bool = True
 
     def __post_init__(self):
         n = _number("rod.segments", self.segments, integer=True, high=MAX_SEGMENTS)

@@ -2,14 +2,12 @@
 hinge springs alone make every wave of wavenumber k softer by (k ds)^2/12, the O(ds^2) error of the
 discrete elastica; the correction cancels it. Measured against the elastica (rodsim.theory), which
 shares no code with the simulator."""
-import sys
-from pathlib import Path
-
 import numpy as np
 import pytest
 
 import rodsim
 from rodsim.theory import elastica_curve
+from rodsim.validation import followed_path_error
 
 from conftest import SCENARIOS
 
@@ -37,12 +35,10 @@ def test_the_correction_makes_free_buckling_fourth_order():
 def test_default_cycle_meets_the_accuracy_target_with_the_correction():
     """scenarios/default.toml (N = 100, 200 load steps): the largest F_A error against the elastica
     along the branches the run takes is 0.45% without the correction (just after first contact) and
-    0.28% with it, within the 0.3% target of issue 5."""
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
-    from core_timing import elastica_error
+    0.28% with it (the default), within the 0.3% target of issue 5."""
     base = rodsim.load_scenario(SCENARIOS / "default.toml").with_(**{"solver.stability": False})
-    plain = elastica_error(rodsim.simulate(base))
-    corrected = elastica_error(rodsim.simulate(base.with_(**{"rod.dispersion_correction": True})))
+    plain = followed_path_error(rodsim.simulate(base.with_(**{"rod.dispersion_correction": False})))
+    corrected = followed_path_error(rodsim.simulate(base.with_(**{"rod.dispersion_correction": True})))
     assert corrected < 0.003 < plain
 
 

@@ -13,7 +13,6 @@ The five cells the nodal contact once made silent (a contact trapped at a node: 
 or a coarse load step ending on the neighbouring equilibrium) pass since contact is taken at the rod's
 fillet extrema (forces.walls): the contact point rolls continuously and there is no neighbouring state.
 """
-import math
 from pathlib import Path
 
 import numpy as np
@@ -238,8 +237,8 @@ def test_end_of_point_contact_on_a_coarse_mesh_is_not_silent(method, coarse_ref)
 def test_reference_is_the_continuation(off_centre_ref):
     """The off-centre reference is not one method's opinion: kinetic damping at a quarter step and 4x
     finer load steps (0.05 h^2) gives the same curve; and on unloading from one off-centre contact it is
-    the elastica's off-centre branch (rodsim.theory.branches), to 0.2% at N = 100 (measured 0.05-0.08%
-    from 3.5 down to 3.1 h^2)."""
+    the elastica's off-centre branch (rodsim.theory.branches), to 0.2% at N = 100 (measured 6e-6 to
+    2.6e-4 from 3.5 down to 3.1 h^2; 0.05-0.08% without the dispersion correction)."""
     fire_FA = off_centre_ref[0]
     kin = rodsim.simulate(off_centre(**{"solver.method": "kinetic", "solver.dt": 0.25 * DEFAULT_DT["kinetic"],
                                         "solver.tol": 1e-9, "loading.steps": 72}))

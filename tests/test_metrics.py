@@ -76,7 +76,7 @@ def test_energy_balance_with_wall_friction(steps):
     """Work at A = stored energy + wall friction work over a load-unload cycle with mu1 = 0.2. The
     per-step imbalances of loading and unloading cancel; what is left is the trapezoidal rule of work_A
     across the turn-around (the rolling step and the first sliding step after it), where F_A drops
-    from the loading to the unloading branch: measured -2.1% (50 steps), -0.35% (56), -1.5% (70),
+    from the loading to the unloading branch: measured -2.1% (50 steps), -0.36% (56), -1.5% (70),
     -1.7% (84), -0.10% (168) of the wall work."""
     m = compute(_friction_run(steps))
     assert m["wall_work"] > 0 and m["clamp_work"] == 0.0

@@ -7,8 +7,9 @@ friction), a moment for every DOF.
 Bending (a discrete elastica): hinge moments
 ``M_0 = 2 (q_0 - 0)/ds`` at A (half-cell spring, the hole holds slope 0),
 ``M_i = (q_i - q_{i-1})/ds`` inside, ``M_n = 2 (theta_B - q_{n-1})/ds`` at B, so that
-``E_b = sum M^2 / (2 k)`` with k = 2/ds at the ends and 1/ds inside. Optionally (``rod.dispersion_
-correction``, RodParams.dispersion = DISPERSION) the dispersion correction
+``E_b = sum M^2 / (2 k)`` with k = 2/ds at the ends and 1/ds inside; plus, unless the scene turns it
+off (``rod.dispersion_correction = false``: RodParams.dispersion = 0, else DISPERSION), the dispersion
+correction
 ``(dispersion / (2 ds)) sum_{i<n} (phi_{i+1} - phi_i)^2`` on the turning angles (:func:`hinge`): the
 hinge springs alone carry a wave of wavenumber k with the stiffness (4/ds^2) sin^2(k ds/2) = k^2
 (1 - (k ds)^2/12 + ...), the O(ds^2) error of every buckling load and of the free shape's shortening;
@@ -23,7 +24,7 @@ from .geometry import node_positions
 from .jit import kernel
 
 
-DISPERSION = 1.0 / 12.0   # weight of the bending energy's dispersion correction when it is on (module docstring)
+DISPERSION = 1.0 / 12.0   # weight of the bending energy's dispersion correction (module docstring)
 
 
 @kernel

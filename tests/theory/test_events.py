@@ -17,7 +17,6 @@ from scipy.optimize import fsolve
 from rodsim.theory import elastica_curve, linear_curve
 from rodsim.theory import elastica as el
 from rodsim.theory import patterns as pt
-from rodsim.theory import shooting
 from rodsim.theory.curve import clamp_weights
 
 PI = np.pi
