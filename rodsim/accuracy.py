@@ -51,9 +51,8 @@ with N = rod.segments and (C(h), p) for the scene's :func:`regime`:
 * ``rigid_contact``: rigid clamp through point contact. The error peaks just after first contact,
   where F_A(Delta_lA) is steep. Its discretization part (F_A extrapolated to rigid walls, 1/k = 0,
   from runs at two wall stiffnesses) falls as N^-2 (least squares 2.004 over N = 51..801), C =
-  49..56, hardly less than without the dispersion correction (53..58): the error there is the
-  contact's, not the bending's (the fillet curve through which the wall acts runs inside the
-  polygon's circumscribed curve by about ds^2 kappa / 8, which delays first contact by O(ds^2)).
+  49..56, hardly less than without the dispersion correction (53..58): the error there comes with
+  the contact, not from the bending's dispersion (the free phase is fourth order with it).
   The penalty part, 3.2e-4..4.2e-4 at the default stiffness, does not fall with N and peaks later
   in point contact, not where the discretization part does, so the model (their sum) is 1.03-1.63x
   the measured error (the most where the two are of one size, N ~ 401). It is twice the former node

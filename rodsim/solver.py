@@ -33,7 +33,7 @@ from .kernels.newton import NO_DESCENT, newton
 from .kernels.relax import CONSTRAINT_FAILED, CONVERGED, DIVERGED, MAX_ITER, relax
 from .result import Result
 from .scene import DEFAULT_DT, Scene
-from .stability import stability_margin
+from .stability import stability_margin, tangent_stiffness
 
 BRANCH_SWITCHES = 3     # at most this many kicks along an unstable mode in one load step
 BRANCH_KICK = 0.02      # kick amplitude along the unstable mode: largest angle change, in units of h (rad)
@@ -267,8 +267,9 @@ def _schedule(scene: Scene) -> np.ndarray:
     return np.tile(one, ld.cycles)
 
 
-def _compile(rod: RodParams, rp: RelaxParams) -> float:
-    """Compile (or load from the cache) the kernels on a small problem; returns the seconds it took."""
+def _compile(rod: RodParams, rp: RelaxParams, stability: bool) -> float:
+    """Compile (or load from the cache) the kernels on a small problem, with the stability indicator's
+    tangent stiffness if ``stability``; returns the seconds it took."""
     t0 = time.perf_counter()
     small = rod._replace(n=16)
     q = _initial_shape(16)
@@ -277,6 +278,8 @@ def _compile(rod: RodParams, rp: RelaxParams) -> float:
     if rp.method == NEWTON:
         newton(q, 1.001, small, rp._replace(max_iter=2), zeros, zeros)
     equilibrium_state(q, 1.001, small, zeros, zeros)
+    if stability:
+        tangent_stiffness(q, 1.001, small, zeros, zeros)
     material_reference(np.linspace(0, 1, 17), zeros, 0.0, 16, 1.0, 1.001, 0.001, zeros.copy(), zeros.copy(), zeros.copy())
     return time.perf_counter() - t0
 
@@ -292,7 +295,7 @@ def simulate(scene: Scene, progress: bool = False, stop=None) -> Result:
     """
     scene = resolve_accuracy(scene)
     rod, rp = kernel_params(scene)
-    compile_s = _compile(rod, rp)
+    compile_s = _compile(rod, rp, scene.solver.stability)
     n, L, FBmax, method = rod.n, rod.L, scene.clamp.FBmax, scene.solver.method
     schedule = _schedule(scene)
 

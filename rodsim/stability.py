@@ -1,8 +1,10 @@
 """Stability indicator of an equilibrium: the lowest eigenvalue of the constrained stiffness.
 
 ``lambda_min`` of ``Z^T H Z v = lambda Z^T M Z v``, with H the Hessian of the Lagrangian
-``E + mu_x (x_B - L) + mu_y y_B`` (finite differences of the generalized forces), Z a basis of the
-constraint tangent space and M the banded fictitious mass (the stiffness without axial load).
+``E + mu_x (x_B - L) + mu_y y_B`` (the exact tangent stiffness of kernels.newton.stiffness, with the
+wall contacts that carry a force: the derivative of the generalized forces, tests/test_newton.py), Z a
+basis of the constraint tangent space and M the banded fictitious mass (the stiffness without axial
+load).
 Frictionless, H is symmetric (symmetrized against round-off) and lambda_min its lowest eigenvalue.
 With wall friction a slipping contact makes H non-symmetric (its friction force mu N follows N);
 lambda_min is then the real part of the eigenvalue with the lowest real part: a static (divergence)
@@ -11,26 +13,27 @@ of the friction coupling has negative eigenvalues of its own (-0.17 on scenarios
 with the indicator on, whose states the relaxation returns to when kicked: 35 false jumps).
 Dimensionless: about 1 for a state held firmly by bending and walls, 0 at a bifurcation or limit point, negative when the state is unstable. It is
 computed on the full space even for a mirror-restricted run, so it tells whether the symmetric branch
-is stable against asymmetric perturbations. Cost: 2n force evaluations and a dense n x n eigenproblem.
+is stable against asymmetric perturbations. Cost: one stiffness assembly, O(n^2), and a dense n x n
+eigenproblem (it replaced 2n force evaluations of a finite-difference Hessian, which agreed to 1e-8 and
+took 6x longer).
 """
 from __future__ import annotations
 
-import numpy as np
-from threadpoolctl import threadpool_limits
+import functools
 
-from .kernels.forces import generalized_forces, work_arrays
+import numpy as np
+from threadpoolctl import ThreadpoolController
+
+from .kernels.forces import friction_history, generalized_forces, work_arrays
 from .kernels.mass import assemble_banded, linearization
+from .kernels.newton import stiffness
 from .kernels.params import RodParams
 
-_FD_STEP = 1e-7      # rad, central differences of the generalized forces
 
-
-def _forces(q, l, p: RodParams, xref, tprev):
-    n = p.n
-    work = work_arrays(n)
-    Q = np.empty(n + 1)
-    generalized_forces(q, l, p, xref, tprev, *work, Q)
-    return Q, work[8], work[6]
+@functools.lru_cache(maxsize=1)
+def _blas():
+    """The process's thread pools, found once (finding them costs more than the eigenproblem)."""
+    return ThreadpoolController()
 
 
 def stability_margin(q, l, p: RodParams, xref, tprev, mu_x: float, mu_y: float, mode: bool = False):
@@ -39,8 +42,21 @@ def stability_margin(q, l, p: RodParams, xref, tprev, mu_x: float, mu_y: float, 
 
     The dense algebra runs on one BLAS thread: at these sizes (n ~ 100-400) threads only contend
     (measured 20x slower with the default thread pool on a 2-core machine)."""
-    with threadpool_limits(limits=1):
+    with _blas().limit(limits=1):
         return _margin(q, l, p, xref, tprev, mu_x, mu_y, mode)
+
+
+def tangent_stiffness(q, l, p, xref, tprev):
+    """``(-dQ/dq, ycon)`` at q: the tangent stiffness (n+1 x n+1) with the wall contacts that carry a
+    force, and the contact heights of the work arrays."""
+    n = p.n
+    work = work_arrays(n)
+    generalized_forces(q, l, p, xref, tprev, *work, np.empty(n + 1))
+    x, _, sn, cs, fx, fy, normal, wall, ycon, tfric, slip = work
+    K = np.empty((n + 1, n + 1))
+    stiffness(q, l, p, normal != 0.0, x, friction_history(p, xref, tprev)[0], sn, cs, fx, fy, wall, ycon, tfric,
+              slip, K)
+    return K, ycon
 
 
 def _margin(q, l, p, xref, tprev, mu_x, mu_y, mode):
@@ -48,12 +64,8 @@ def _margin(q, l, p, xref, tprev, mu_x, mu_y, mode):
     n = p.n
     ds = l / n
     dof = n if p.rigid_rot else n + 1
-    _, ycon, normal = _forces(q, l, p, xref, tprev)
-    H = np.empty((dof, dof))
-    for i in range(dof):
-        dq = np.zeros(n + 1)
-        dq[i] = _FD_STEP
-        H[:, i] = -(_forces(q + dq, l, p, xref, tprev)[0][:dof] - _forces(q - dq, l, p, xref, tprev)[0][:dof]) / (2 * _FD_STEP)
+    K, ycon = tangent_stiffness(q, l, p, xref, tprev)
+    H = K[:dof, :dof]
     H[np.arange(n), np.arange(n)] -= ds * (mu_x * np.cos(q[:n]) + mu_y * np.sin(q[:n]))
     # mass: C^T A C with A pentadiagonal in the node heights (kernels.mass)
     b0, b1, b2 = np.empty(n + 1), np.empty(n + 1), np.empty(n + 1)

@@ -76,18 +76,40 @@ def test_with_sliding_friction_the_indicator_flags_no_stable_state():
     assert np.all(np.diff(s[point]) < 0), "the margin shrinks towards the end of point contact"
 
 
-def test_the_indicator_noise_is_far_below_the_neutral_band(monkeypatch):
-    """rodsim.solver.UNSTABLE_TOL (1e-5) separates unstable states from neutral ones; it must sit well
-    above the indicator's own noise: its change when the finite-difference step of the Hessian goes from
-    3e-8 to 3e-7 rad, on the default scenario (free, point contact, off-centre branch, unloading) and on
-    secondary_buckling (both walls; measured < 1e-8 on both)."""
+def _fd_stiffness(q, l, p, xref, tprev, step=1e-7):
+    """-dQ/dq by central differences of the generalized forces (the indicator's former Hessian)."""
+    from rodsim.kernels.forces import generalized_forces, work_arrays
+    n = p.n
+
+    def forces(qq):
+        work, Q = work_arrays(n), np.empty(n + 1)
+        generalized_forces(qq, l, p, xref, tprev, *work, Q)
+        return Q, work[8]
+    K = np.empty((n + 1, n + 1))
+    for i in range(n + 1):
+        dq = np.zeros(n + 1)
+        dq[i] = step
+        K[:, i] = -(forces(q + dq)[0] - forces(q - dq)[0]) / (2 * step)
+    return K, forces(q)[1]
+
+
+@pytest.mark.parametrize("name", ["default", "secondary_buckling", "rolling_sliding_point"])
+def test_the_indicator_is_the_finite_difference_one(monkeypatch, name):
+    """The indicator takes the exact tangent stiffness (kernels.newton.stiffness); with the Hessian
+    by finite differences of the generalized forces instead (its former, 6x slower construction) every
+    step's indicator agrees to far below the neutral band rodsim.solver.UNSTABLE_TOL (1e-5) and the
+    runs are the same: free, point contact, off-centre branch and unloading (default), both walls
+    (secondary_buckling), sliding friction, whose tangent is non-symmetric (rolling_sliding_point)."""
     import rodsim.stability as st
     from rodsim.solver import UNSTABLE_TOL
-    for name in ("default", "secondary_buckling"):
-        scene = rodsim.load_scenario(SCENARIOS / f"{name}.toml").with_(**{"solver.stability": True})
-        runs = []
-        for step in (3e-8, 3e-7):
-            monkeypatch.setattr(st, "_FD_STEP", step)
-            runs.append(rodsim.simulate(scene).history["stability"])
-        ok = np.isfinite(runs[0]) & np.isfinite(runs[1])
-        assert np.max(np.abs(runs[0][ok] - runs[1][ok])) < 1e-2 * UNSTABLE_TOL
+    scene = rodsim.load_scenario(SCENARIOS / f"{name}.toml").with_(**{"solver.stability": True})
+    exact = rodsim.simulate(scene).history
+    monkeypatch.setattr(st, "tangent_stiffness", _fd_stiffness)
+    fd = rodsim.simulate(scene).history
+    assert list(fd["pattern"]) == list(exact["pattern"])
+    ok = np.isfinite(exact["stability"])
+    assert np.array_equal(ok, np.isfinite(fd["stability"])) and ok.sum() > 20
+    gap = np.max(np.abs(exact["stability"][ok] - fd["stability"][ok]))
+    print(f"{name}: largest indicator difference {gap:.1e}")
+    assert gap < 1e-2 * UNSTABLE_TOL
+    np.testing.assert_allclose(exact["FA"], fd["FA"], rtol=1e-7, atol=1e-9)
