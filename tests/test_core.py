@@ -117,6 +117,22 @@ def test_result_does_not_depend_on_the_relaxation_with_friction():
         assert np.all(np.abs(other - ref) <= 1e-3 * np.abs(ref) + 1e-12)
 
 
+def test_kinetic_damping_converges_on_a_friction_cycle():
+    """mu1 = 0.2, 28 load steps to 2.8 h^2 and back (the friction cycle of
+    benchmarks/speed_accuracy.py): no step retried, FIRE's curve, no crawl. Kinetic damping compared a
+    kinetic energy with the last iteration's, taken in that iteration's mass, which changes with the
+    stuck contacts' stick springs: it stopped at the iteration limit on 6 of these 56 steps (6700
+    iterations per step; 33 now, FIRE 53). (Adaptive viscous damping converges here too, with one
+    step retried and 409 iterations per step: README, speed against accuracy.)"""
+    method = "kinetic"
+    base = {"walls.mu": 0.2, "loading.feed": 2.8 * 0.05 ** 2, "loading.steps": 28}
+    fire = rodsim.simulate(scene(**base)).history
+    r = rodsim.simulate(scene(**base, **{"solver.method": method}))
+    assert r.solver_stats["retried_steps"] == 0 and r.solver_stats["unconverged_steps"] == 0
+    np.testing.assert_allclose(r.history["FA"], fire["FA"], rtol=1e-5, atol=1e-9)
+    assert r.solver_stats["iterations_per_step"] < 500
+
+
 def test_a_failing_relaxation_raises_with_step_and_method():
     with pytest.raises(rodsim.RelaxationError, match=r"load step \d+ .*method 'fire'") as info:
         rodsim.simulate(scene(**{"solver.max_iter": 3}))

@@ -210,7 +210,6 @@ def _relax(q, l, p, r, xref, tprev):
     dt = r.dt * 0.1 if r.method == 0 else r.dt
     alpha_mix = r.fire_alpha0
     n_pos = 0
-    ke_prev = 0.0
     residual = np.inf
     mu0 = 0.0
     mu1 = 0.0
@@ -317,15 +316,16 @@ def _relax(q, l, p, r, xref, tprev):
             for i in range(m):
                 v[i] += dt * a[i]
         elif r.method == 1:  # kinetic damping: restart from rest at every kinetic-energy peak
+            # both kinetic energies in this iteration's mass, which follows the shape and takes the
+            # stick springs of the stuck contacts: compared with the last iteration's energy in its
+            # own mass, kinetic damping did not converge on a friction cycle (speed_accuracy.py)
+            ke_prev = quadratic_form(n, dh, r.mass, b0, b1, b2, minv, v) + _stick_energy(rank, U_st, p.k_stick, v)
             for i in range(m):
                 v[i] += dt * a[i]
             ke = quadratic_form(n, dh, r.mass, b0, b1, b2, minv, v) + _stick_energy(rank, U_st, p.k_stick, v)
             if ke < ke_prev:
                 for i in range(m):
                     v[i] = 0.0
-                ke_prev = 0.0
-            else:
-                ke_prev = ke
         else:  # viscous damping, c fixed or adaptive from the Rayleigh quotient of the last step
             c = r.damping
             if c <= 0.0:
