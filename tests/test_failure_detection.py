@@ -160,9 +160,11 @@ def friction_refs():
 
 @pytest.mark.parametrize("method", METHODS)
 def test_stick_slip_chatter_is_reported(method, friction_refs):
-    """mu1 = 0.2 with walls.stick_stiffness = 1e9: chatter between stick and slip at the turn-around
-    (kinetic damping: no convergence at step 57) is a RelaxationError naming the step; a run that
-    completes has the reference curve, a positive loop area and the reference's wall friction work."""
+    """mu1 = 0.2 with walls.stick_stiffness = 1e9: chatter between stick and slip at the turn-around is
+    a RelaxationError naming the step, or steps retried (kinetic damping: 6 of 56, the reference's curve;
+    it did not converge at step 57 before it compared its kinetic energies in one mass); a run that
+    completes unretried has the reference curve, a positive loop area and the reference's wall friction
+    work."""
     out = solve(friction(**{"solver.method": method, "walls.stick_stiffness": 1e9}))
     assert_not_silent(out, *friction_refs[1e9])
     if not isinstance(out, rodsim.RelaxationError) and not np.any(out.history["retries"] > 0):
