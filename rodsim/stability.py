@@ -14,8 +14,8 @@ with the indicator on, whose states the relaxation returns to when kicked: 35 fa
 Dimensionless: about 1 for a state held firmly by bending and walls, 0 at a bifurcation or limit point, negative when the state is unstable. It is
 computed on the full space even for a mirror-restricted run, so it tells whether the symmetric branch
 is stable against asymmetric perturbations. Cost: one stiffness assembly, O(n^2), and a dense n x n
-eigenproblem (it replaced 2n force evaluations of a finite-difference Hessian, which agreed to 1e-8 and
-took 6x longer).
+eigenproblem (a finite-difference Hessian of 2n force evaluations, which agrees with it to 2e-8,
+tests/test_branches.py, made the indicator 4x as costly).
 """
 from __future__ import annotations
 

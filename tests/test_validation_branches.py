@@ -50,7 +50,7 @@ MEASURED = {
 }
 #: The runs are deterministic; the margin covers floating-point differences between platforms: 25%.
 MARGIN = {key: 1.25 for key in MEASURED}
-#: Observed orders (fit of log error against log 1/N): half_span_FA_far 2.01 (100-200, 100-400);
+#: Observed orders (fit of log error against log 1/N): half_span_FA_far 2.01 (100-200), 2.02 (100-400);
 #: asymmetric_FA 2.26 (100-200); at N = 400 it is at the wall penalty's floor, reached on unloading
 #: next to the fold, where F_A is steepest. Required: both come from a second-order scheme, >= 1.5
 #: (the correction cancels the bending's O(ds^2) error, not the contact's).
