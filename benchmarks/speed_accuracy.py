@@ -115,6 +115,22 @@ def measure(method, mass, n, tol, repeat, theory_FA, make_scene=scene_for):
             "max_penetration_h": st["max_penetration"] / H}
 
 
+def sweep(segments, tols, repeat, theory_FA, make_scene):
+    """:func:`measure` for every variant, segment count and tolerance of one scene."""
+    rows = []
+    for method, mass in VARIANTS:
+        for n in segments:
+            if mass == "diagonal" and n > DIAGONAL_MAX_SEGMENTS:
+                continue
+            for tol in tols:
+                row = measure(method, mass, n, tol, repeat, theory_FA, make_scene)
+                rows.append(row)
+                if row["failed"]:
+                    print(f"  {make_scene.__name__} {label(method, mass):18s} N={n:4d} tol={tol:.0e}: FAILED "
+                          f"({row['error'][:90]})", flush=True)
+    return rows
+
+
 TIE = 0.02   # errors within 2% are the same accuracy (all methods reach the same F_A at equal N)
 
 
@@ -356,30 +372,10 @@ def main(argv=None) -> int:
     dlA = FEED_H2 * H * H * np.arange(1, STEPS + 1) / STEPS
     theory_FA = elastica_curve(H, dlA).FA
 
-    rows = []
-    for method, mass in VARIANTS:
-        for n in segments:
-            if mass == "diagonal" and n > DIAGONAL_MAX_SEGMENTS:
-                continue
-            for tol in tols:
-                row = measure(method, mass, n, tol, args.repeat, theory_FA)
-                rows.append(row)
-                if row["failed"]:
-                    print(f"  {label(method, mass):18s} N={n:4d} tol={tol:.0e}: FAILED ({row['error'][:90]})", flush=True)
+    rows = sweep(segments, tols, args.repeat, theory_FA, scene_for)
     front = pareto(rows)
     cycle = np.r_[dlA, dlA[-2::-1], 0.0]               # the friction cycle's load steps: up and back to 0
-    friction_FA = elastica_curve(H, cycle, mu1=MU1).FA
-    friction_rows = []
-    for method, mass in VARIANTS:
-        for n in segments:
-            if mass == "diagonal" and n > DIAGONAL_MAX_SEGMENTS:
-                continue
-            for tol in tols:
-                row = measure(method, mass, n, tol, args.repeat, friction_FA, make_scene=friction_scene_for)
-                friction_rows.append(row)
-                if row["failed"]:
-                    print(f"  friction {label(method, mass):18s} N={n:4d} tol={tol:.0e}: FAILED ({row['error'][:90]})",
-                          flush=True)
+    friction_rows = sweep(segments, tols, args.repeat, elastica_curve(H, cycle, mu1=MU1).FA, friction_scene_for)
     friction_front = pareto(friction_rows)
 
     compile_cold = compile_warm = None
