@@ -148,3 +148,13 @@ def test_stick_springs_read_only_the_segment_angles():
                          np.empty(n + 1), np.empty(n + 1))
     assert rank == len(contacts)
     assert np.all(np.isfinite(U[:rank])) and np.all(np.isfinite(W[:rank])) and np.all(np.isfinite(s_inv[:rank, :rank]))
+
+
+def test_the_kernel_decorator_skips_an_option_numba_lacks(monkeypatch):
+    """kernels.jit uses no_cfunc_wrapper, an option outside Numba's public documentation, only where
+    Numba's CPU target has it: an unknown option fails every kernel at its first call."""
+    import numba.core.cpu
+    from rodsim.kernels import jit
+    assert jit._has_option("no_cfunc_wrapper") and not jit._has_option("no_such_option")
+    monkeypatch.setattr(numba.core.cpu, "CPUTargetOptions", type("Options", (), {}))   # a Numba without it
+    assert not jit._has_option("no_cfunc_wrapper")
