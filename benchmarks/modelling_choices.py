@@ -80,7 +80,7 @@ from numba import njit
 import rodsim
 import rodsim.solver as rsolver
 from rodsim import metrics
-from rodsim.kernels.fillet import fillet_offset
+from rodsim.kernels.fillet import extremum_weight, fillet_offset
 from rodsim.theory import elastica_curve
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -148,13 +148,12 @@ def curve_penetration(r):
     h, worst = r.scene.channel.h, 0.0
     for x, y in zip(r.shapes["x"], r.shapes["y"]):
         dx, dy = np.diff(x), np.diff(y)
-        q = np.arctan2(dy, dx)
+        n = len(dx)
+        q = np.append(np.arctan2(dy, dx), 0.0)
         ds = float(np.mean(np.hypot(dx, dy)))
-        for j in range(1, len(q)):
-            a, b = q[j - 1], q[j]
-            if a * b > 0.0 or (a == 0.0 and b == 0.0):
-                continue
-            worst = max(worst, abs(y[j] + fillet_offset(a, b, ds)[0]) - h)
+        for j in range(1, n):
+            if extremum_weight(q, j, n) > 0.0:
+                worst = max(worst, abs(y[j] + fillet_offset(q[j - 1], q[j], ds)[0]) - h)
         worst = max(worst, abs(y[-1]) - h)                 # the clamp node counts as an extremum
     return worst
 

@@ -37,8 +37,9 @@ from .stability import stability_margin, tangent_stiffness
 
 BRANCH_SWITCHES = 3     # at most this many kicks along an unstable mode in one load step
 BRANCH_KICK = 0.02      # kick amplitude along the unstable mode: largest angle change, in units of h (rad)
-UNSTABLE_TOL = 1e-5     # stability indicator below -UNSTABLE_TOL: unstable; its finite-difference noise is
-                        # < 1e-8 (tests/test_branches.py); 1e-4 let Newton keep a saddle at -3e-5
+UNSTABLE_TOL = 1e-5     # stability indicator below -UNSTABLE_TOL: unstable; the indicator agrees with a
+                        # finite-difference one to 2e-8 (tests/test_branches.py); 1e-4 let Newton keep a
+                        # saddle at -3e-5
 PENETRATION_LIMIT = 0.02  # a converged state deeper in a wall than this fraction of h is an error
 JUMP_FRACTION = 0.25    # a load step that moves some node by more than this fraction of h is a jump
 RETRIES = 2             # a failed relaxation is tried again this many times ...

@@ -6,15 +6,14 @@ the symmetric continuation is unstable against asymmetric perturbations, and a f
 an unstable state along its unstable mode) jumps to one off-centre contact there, at every segment
 count: physics, not an artifact of the mesh.
 """
-from pathlib import Path
-
 import numpy as np
 import pytest
 
 import rodsim
 
+from conftest import SCENARIOS
+
 H = 0.05
-SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
 
 
 def _run(n, symmetry, feed_h2=3.6, steps=36):
@@ -96,7 +95,7 @@ def _fd_stiffness(q, l, p, xref, tprev, step=1e-7):
 @pytest.mark.parametrize("name", ["default", "secondary_buckling", "rolling_sliding_point"])
 def test_the_indicator_is_the_finite_difference_one(monkeypatch, name):
     """The indicator takes the exact tangent stiffness (kernels.newton.stiffness); with the Hessian
-    by finite differences of the generalized forces instead (its former, 6x slower construction) every
+    by finite differences of the generalized forces instead (its former construction, 4x as costly) every
     step's indicator agrees to far below the neutral band rodsim.solver.UNSTABLE_TOL (1e-5) and the
     runs are the same: free, point contact, off-centre branch and unloading (default), both walls
     (secondary_buckling), sliding friction, whose tangent is non-symmetric (rolling_sliding_point)."""

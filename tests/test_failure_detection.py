@@ -13,8 +13,6 @@ The five cells the nodal contact once made silent (a contact trapped at a node: 
 or a coarse load step ending on the neighbouring equilibrium) pass since contact is taken at the rod's
 fillet extrema (forces.walls): the contact point rolls continuously and there is no neighbouring state.
 """
-from pathlib import Path
-
 import numpy as np
 import pytest
 
@@ -24,9 +22,10 @@ from rodsim.metrics import compute as metrics
 from rodsim.scene import DEFAULT_DT
 from rodsim.theory.branches import asymmetric_curve
 
+from conftest import SCENARIOS
+
 H = 0.05
 RTOL, ATOL = 1e-3, 1e-6
-SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
 RELAXATIONS = ("fire", "kinetic", "viscous")   # dynamic relaxations: dt is their pseudo-time step
 
 
@@ -258,8 +257,8 @@ def test_newton_leaves_the_near_neutral_saddle_on_unloading():
     two-contact state near 10.2 h^2 Newton, a local corrector, converges to the contact-free S shape,
     a saddle whose stability indicator is only -3e-5. With the neutral band of the indicator at 1e-4 the
     branch switch never fired and the run returned the S shape's F_A unflagged (the stability map's two
-    silent cells); above the indicator's noise (< 1e-8) the band is 1e-5, and the step is a flagged
-    jump onto FIRE's curve."""
+    silent cells); with the band at 1e-5, far above the indicator's error (it agrees with a
+    finite-difference one to 2e-8), the step is a flagged jump onto FIRE's curve."""
     scene = rodsim.load_scenario(SCENARIOS / "secondary_buckling.toml").with_(**{"solver.stability": True})
     ref = reference(scene, tol=1e-7)
     assert_not_silent(solve(scene.with_(**{"solver.method": "newton"})), *ref)

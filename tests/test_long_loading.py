@@ -6,7 +6,8 @@ the last bit (drift 0): each cycle ends at Delta_lA = 0 with the rod straight (l
 out of contact, where the wall friction forces are zero, so no friction history survives into the next
 cycle - the loop settles in its first cycle. The loop area (trapezoid of F_A over Delta_lA) is below the
 friction work by a first-order quadrature error at the load reversals (F_A drops by twice the friction
-within one step): 36% at 20 steps, 6.7% at 40, 1.8% at 80 (printed)."""
+within one step): the friction work exceeds it by 36% of it at 20 steps (printed), 6.7% at 40 and
+1.8% at 80 (one-off runs)."""
 import numpy as np
 
 import rodsim
@@ -46,5 +47,5 @@ def test_friction_loop_settles():
     assert np.max(np.abs(drift)) < 0.01 * areas[0]
     # the tenth loop is the first: no history survives the straight, contact-free state at Delta_lA = 0
     assert np.max(np.abs(c["FA"][-1] - c["FA"][0])) <= 1e-3 * np.max(np.abs(c["FA"][0]))
-    # loop area <= friction work; first-order quadrature gap at 20 steps (36%)
+    # loop area <= friction work; first-order quadrature gap at 20 steps (the work 36% above the area)
     assert np.all(areas <= friction * (1 + 1e-9)) and np.all(areas > 0.6 * friction)

@@ -111,7 +111,7 @@ def stiffness(q, l, p, active, x, xref, sn, cs, fx, fy, wall, ycon, tfric, slip,
         K[n, n - 1] -= 2.0 * kb
     # the dispersion correction (forces.bending): (dispersion/ds) g g^T, g the gradient of phi_{i+1} - phi_i
     if p.dispersion > 0.0:
-        c = p.dispersion * kb
+        cd = p.dispersion * kb
         idx = np.empty(4, dtype=np.int64)
         val = np.empty(4)
         for i in range(n):
@@ -121,7 +121,7 @@ def stiffness(q, l, p, active, x, xref, sn, cs, fx, fy, wall, ycon, tfric, slip,
             val[1] = -val[1]
             for a in range(4):
                 for b in range(4):
-                    K[idx[a], idx[b]] += c * val[a] * val[b]
+                    K[idx[a], idx[b]] += cd * val[a] * val[b]
 
 
 @kernel
