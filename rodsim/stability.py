@@ -26,7 +26,7 @@ from threadpoolctl import ThreadpoolController
 
 from .kernels.forces import friction_history, generalized_forces, work_arrays
 from .kernels.mass import assemble_banded, linearization
-from .kernels.newton import stiffness
+from .kernels.stiffness import stiffness
 from .kernels.params import RodParams
 
 
@@ -53,10 +53,7 @@ def tangent_stiffness(q, l, p, xref, tprev):
     work = work_arrays(n)
     generalized_forces(q, l, p, xref, tprev, *work, np.empty(n + 1))
     x, _, sn, cs, fx, fy, normal, wall, ycon, tfric, slip = work
-    K = np.empty((n + 1, n + 1))
-    stiffness(q, l, p, normal != 0.0, x, friction_history(p, xref, tprev)[0], sn, cs, fx, fy, wall, ycon, tfric,
-              slip, K)
-    return K, ycon
+    return stiffness(q, l, p, xref, tprev, work), ycon
 
 
 def _margin(q, l, p, xref, tprev, mu_x, mu_y, mode):

@@ -8,7 +8,8 @@ import pytest
 
 import rodsim
 from rodsim.kernels.forces import DISPERSION, generalized_forces, work_arrays
-from rodsim.kernels.newton import newton, stiffness
+from rodsim.kernels.newton import newton
+from rodsim.kernels.stiffness import stiffness
 from rodsim.kernels.params import RodParams
 from rodsim.solver import kernel_params
 from rodsim.stability import stability_margin
@@ -43,8 +44,7 @@ def test_stiffness_is_the_derivative_of_the_forces(mu, rigid, dispersion):
     assert np.sum(normal > 0) >= 5 and np.sum(normal < 0) >= 2, "contacts and dips"
     if mu > 0:
         assert 0 < np.sum(slip) < np.sum(normal > 0), "the shape must have stuck and slipping nodes"
-    K = np.empty((N + 1, N + 1))
-    stiffness(q, l, p, normal != 0, x, xref, sn, cs, fx, fy, wall, ycon, tfric, slip, K)
+    K = stiffness(q, l, p, xref, tprev, work)
     dof = N if rigid else N + 1
     fd = np.empty((dof, dof))
     eps = 1e-7

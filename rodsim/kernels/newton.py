@@ -2,13 +2,14 @@
 
 It solves the equilibrium conditions the relaxations drive to zero, ``Q(q) - J^T mu = 0`` on the
 constraint manifold (x_B = L, and y_B = 0 for a rigid clamp), with the exact tangent stiffness
-``K = -dQ/dq`` (:func:`stiffness`: bending, the walls' penalty, the stick springs and the consistent
+``K = -dQ/dq`` (kernels.stiffness: bending, the walls' penalty, the stick springs and the consistent
 tangent of the return-mapped Coulomb friction, the clamp springs) and the KKT system
 
     [ K - ds diag(mu_x cos q + mu_y sin q)   J^T ] [dq ]   [ Q - J^T mu ]
     [ J                                      0   ] [dmu] = [ 0          ]
 
-solved densely. The wall penalty inside each step is linearized with the contacts the step itself
+solved in the node heights, where K is banded and the constraints and friction a border of a few
+rows (:func:`_banded_kkt`). The wall penalty inside each step is linearized with the contacts the step itself
 makes or breaks (:func:`_contact_step`); after the step q is pulled back onto the constraints, and
 the step is accepted if |Q - J^T mu| (least-squares reaction) drops, at full length or halved up to
 _BACKTRACKS - 1 times; otherwise it is recomputed with Levenberg-Marquardt damping raised tenfold
@@ -20,16 +21,20 @@ NO_DESCENT) where no damped step reduces the residual: contact switching it cann
 switching, near-neutral states (line contact); rodsim.solver then retries from the last shape and
 then with FIRE.
 
-Cost per iteration: one stiffness assembly, O(n^2), and a dense solve, O(n^3).
+Cost per iteration: O(n) (a stiffness assembly and a banded LDL^T per pass of the active-set loop),
+O(n^3) for a mirror-restricted run, whose reduced system is solved densely.
 """
 import numpy as np
 
-from .fillet import contact_material, extremum_weight, fillet_curvature, fillet_offset, fillet_x_curvature
-from .forces import _generalized_forces, friction_history, hinge, nodal_to_generalized, work_arrays
+from . import banded
+from .constraints import least_squares_residual, mirror, restore, scale_to_length, schur
+from .fillet import contact_material, extremum_weight, fillet_offset
+from .forces import _generalized_forces, friction_history, nodal_to_generalized, work_arrays
 from .geometry import constraint_rows
 from .jit import kernel
-from .relax import (CONSTRAINT_FAILED, CONVERGED, DIVERGED, MAX_ITER, _least_squares_residual, _mirror,
-                    _restore, _scale_to_length, _schur)
+from .relax import CONSTRAINT_FAILED, CONVERGED, DIVERGED, MAX_ITER
+from .stiffness import (WA, WZ, contact_sides, dense_diagonal, dense_stiffness, heights_ok, height_band,
+                        structured_stiffness, to_angles, to_heights)
 
 NO_DESCENT = 4
 NEWTON_MAX_ITER = 30     # Newton iterations per solve (the scene's max_iter caps it further)
@@ -44,167 +49,9 @@ _ARMIJO = 1e-4           # sufficient decrease of the residual for a step to be 
 
 
 @kernel
-def _contact_sides(q, j, n, wall, ycon):
-    """(side, cw) of the contact at node j: the wall (+-1) and the signed weight of its penalty
-    (+w for a contact, -w for a dip between two contacts; see forces.walls)."""
-    side = wall[j] if wall[j] != 0 else (1 if ycon[j] > 0.0 else -1)
-    top = side if j == n else (1 if q[j - 1] > q[j] else -1)
-    w = extremum_weight(q, j, n)
-    return side, (w if top == side else -w)
-
-
-@kernel
-def stiffness(q, l, p, active, x, xref, sn, cs, fx, fy, wall, ycon, tfric, slip, K):
-    """Fill K (n+1 x n+1) with the tangent stiffness -dQ/dq, for the wall contacts ``active``.
-
-    The work arrays must hold the state of a :func:`~rodsim.kernels.forces.generalized_forces` call
-    at the same q (``active`` = its nodes with a wall force gives the exact tangent). Node j moves
-    with the angles q_i, i < j: d(x_j, y_j)/dq_i = ds (-sin q_i, cos q_i). A contact at node j acts at
-    the fillet extremum, height ``ycon_j = y_j + g(q_{j-1}, q_j)``: its penalty ``cw k_wall`` (cw the
-    signed weight) couples the gradient ``c = dy_j/dq + (g_a, g_b)`` as ``cw k_wall c c^T``, and its
-    force f adds ``-f d^2 g``. Friction acts on the contact's material point (forces.stick_trial):
-    see :func:`_friction_stiffness` (none if ``xref`` is None, see forces.friction_history). The clamp
-    node adds dfy/dy = -alpha. Friction makes K non-symmetric.
-    """
-    n = p.n
-    ds = l / n
-    kb = 1.0 / ds
-    syy = np.zeros(n + 2)
-    for j in range(n, 0, -1):
-        dyy = 0.0
-        if active[j]:
-            side, cw = _contact_sides(q, j, n, wall, ycon)
-            dyy -= cw * p.k_wall
-        if j == n and not p.rigid_y:
-            dyy -= p.alpha
-        syy[j] = syy[j + 1] + dyy
-    K[:, :] = 0.0
-    cfx = 0.0
-    cfy = 0.0
-    for i in range(n - 1, -1, -1):
-        cfx += fx[i + 1]
-        cfy += fy[i + 1]
-        K[i, i] += ds * (sn[i] * cfy + cs[i] * cfx)
-        for k in range(n):
-            mm = max(i, k) + 1
-            K[i, k] -= ds * ds * cs[i] * cs[k] * syy[mm]
-    g = np.empty(n + 1)
-    c = np.empty(n + 1)
-    for j in range(1, n + 1):
-        if active[j]:
-            side, cw = _contact_sides(q, j, n, wall, ycon)
-            if j < n:    # the fillet's share of the contact
-                _fillet_stiffness(q, j, ds, p, side, cw, cs, ycon, K)
-            if xref is not None and p.mu > 0.0 and cw > 0.0:
-                _friction_stiffness(q, j, ds, p, side, cw, x, xref, sn, cs, tfric, slip, g, c, K)
-    # bending: E_b = kb q_0^2 + sum kb/2 (q_{i+1} - q_i)^2 + kb (theta_B - q_{n-1})^2
-    K[0, 0] += 2.0 * kb
-    for i in range(n - 1):
-        K[i, i] += kb
-        K[i + 1, i + 1] += kb
-        K[i, i + 1] -= kb
-        K[i + 1, i] -= kb
-    K[n - 1, n - 1] += 2.0 * kb
-    if not p.rigid_rot:
-        K[n, n] += 2.0 * kb + p.beta
-        K[n - 1, n] -= 2.0 * kb
-        K[n, n - 1] -= 2.0 * kb
-    # the dispersion correction (forces.bending): (dispersion/ds) g g^T, g the gradient of phi_{i+1} - phi_i
-    if p.dispersion > 0.0:
-        cd = p.dispersion * kb
-        idx = np.empty(4, dtype=np.int64)
-        val = np.empty(4)
-        for i in range(n):
-            _, idx[0], val[0], idx[1], val[1] = hinge(q, i, n, p.rigid_rot)
-            _, idx[2], val[2], idx[3], val[3] = hinge(q, i + 1, n, p.rigid_rot)
-            val[0] = -val[0]
-            val[1] = -val[1]
-            for a in range(4):
-                for b in range(4):
-                    K[idx[a], idx[b]] += cd * val[a] * val[b]
-
-
-@kernel
-def _fillet_stiffness(q, j, ds, p, side, cw, cs, ycon, K):
-    """Add the terms of the contact at node j < n that its fillet offset g(q_{j-1}, q_j) brings:
-    ``kk (dy g^T + g dy^T + g g^T) - f d^2 g`` (kk = cw k_wall, dy = dy_j/dq; side, cw of
-    :func:`_contact_sides`)."""
-    kk = cw * p.k_wall
-    a = q[j - 1]
-    b = q[j]
-    _, ga, gb = fillet_offset(a, b, ds)
-    gaa, gab, gbb = fillet_curvature(a, b, ds)
-    f = -side * kk * (side * ycon[j] - p.h)
-    for i in range(j):
-        t = kk * ds * cs[i]
-        K[i, j - 1] += t * ga
-        K[j - 1, i] += t * ga
-        K[i, j] += t * gb
-        K[j, i] += t * gb
-    K[j - 1, j - 1] += kk * ga * ga - f * gaa
-    K[j - 1, j] += kk * ga * gb - f * gab
-    K[j, j - 1] += kk * ga * gb - f * gab
-    K[j, j] += kk * gb * gb - f * gbb
-
-
-@kernel
-def _friction_stiffness(q, j, ds, p, side, cw, x, xref, sn, cs, tfric, slip, g, c, K):
-    """Add the friction terms of the contact at node j. Its force T acts on the material point
-    ``u* = (1 - lam) u_j + lam u_m`` (forces.stick_trial) with gradient ``g = du*/dq``; so
-    ``K -= dT/dq g^T``-type terms: stuck, ``T = w (C - k_stick u*)`` gives ``w k_stick g g^T``;
-    slipping, ``T = +-mu N`` gives ``-+mu cw k_wall side g c^T`` (c the gradient of the contact height);
-    and ``-T dg/dq``: the moving point's ``-T (D lam^T + lam D^T + du d^2 lam)``, D = d(x_m - x_j)/dq
-    (the nodes' own curvature is the geometric term of the nodal forces)."""
-    n = p.n
-    m, lam, la, lb = contact_material(q, j, n, ds)
-    t = tfric[j]
-    du = (x[m] - xref[m]) - (x[j] - xref[j])
-    for i in range(n + 1):
-        g[i] = 0.0
-    for i in range(max(j, m)):
-        g[i] = -ds * sn[i] * ((1.0 - lam if i < j else 0.0) + (lam if i < m else 0.0))
-    if j < n:
-        g[j - 1] += du * la
-        g[j] += du * lb
-    if slip[j]:
-        for i in range(n + 1):
-            c[i] = 0.0
-        for i in range(j):
-            c[i] = ds * cs[i]
-        if j < n:
-            _, ga, gb = fillet_offset(q[j - 1], q[j], ds)
-            c[j - 1] += ga
-            c[j] += gb
-        coef = (1.0 if t > 0.0 else -1.0) * p.mu * cw * p.k_wall * side
-        for i in range(n + 1):
-            if g[i] != 0.0:
-                for k in range(n + 1):
-                    K[i, k] -= coef * g[i] * c[k]
-    else:
-        coef = extremum_weight(q, j, n) * p.k_stick
-        for i in range(n + 1):
-            if g[i] != 0.0:
-                for k in range(n + 1):
-                    K[i, k] += coef * g[i] * g[k]
-    if j < n and m != j:
-        # D = d(x_m - x_j)/dq: one angle, q_j (m = j + 1) or q_{j-1} (m = j - 1)
-        d_idx = j if m == j + 1 else j - 1
-        d_val = -ds * sn[j] if m == j + 1 else ds * sn[j - 1]
-        K[d_idx, j - 1] -= t * d_val * la
-        K[d_idx, j] -= t * d_val * lb
-        K[j - 1, d_idx] -= t * d_val * la
-        K[j, d_idx] -= t * d_val * lb
-        xaa, xab, xbb = fillet_x_curvature(q[j - 1], q[j], ds)
-        sign = 1.0 if m == j + 1 else -1.0
-        K[j - 1, j - 1] -= t * du * sign * xaa / ds
-        K[j - 1, j] -= t * du * sign * xab / ds
-        K[j, j - 1] -= t * du * sign * xab / ds
-        K[j, j] -= t * du * sign * xbb / ds
-
-
-@kernel
-def _kkt_step(n, ds, p, mirror, k, jac, K, Q, mu0, mu1, sn, cs, damping, dq):
-    """Solve the KKT system for the Newton step dq (size n+1); returns False if it is singular.
+def _dense_kkt(n, ds, p, sym, k, jac, K, Q, mu0, mu1, sn, cs, damping, dq):
+    """Solve the KKT system for the Newton step dq (size n+1) densely, O(n^3): the mirror-restricted
+    step and the reference of :func:`_banded_kkt`; returns False if it is singular.
 
     ``damping`` > 0 adds Levenberg-Marquardt damping, ``damping * (|A_ii| + 1/ds)``, to the diagonal."""
     nfree = n if p.rigid_rot else n + 1
@@ -216,7 +63,7 @@ def _kkt_step(n, ds, p, mirror, k, jac, K, Q, mu0, mu1, sn, cs, damping, dq):
     r = np.empty(n + 1)
     for i in range(n + 1):
         r[i] = Q[i] - jac[0, i] * mu0 - jac[1, i] * mu1
-    if mirror:
+    if sym:
         # dq_i = z_i, dq_{n-1-i} = -z_i (theta_B = 0); y_B = 0 holds by symmetry, only x_B is kept
         nz = n // 2
         kc = 1
@@ -248,7 +95,7 @@ def _kkt_step(n, ds, p, mirror, k, jac, K, Q, mu0, mu1, sn, cs, damping, dq):
     except Exception:  # noqa: BLE001 - numba raises a generic LinAlgError for a singular matrix
         return False
     dq[:] = 0.0
-    if mirror:
+    if sym:
         for a in range(n // 2):
             dq[a] = sol[a]
             dq[n - 1 - a] = -sol[a]
@@ -262,7 +109,55 @@ def _kkt_step(n, ds, p, mirror, k, jac, K, Q, mu0, mu1, sn, cs, damping, dq):
 
 
 @kernel
-def _contact_step(q, l, p, mirror, k, jac, K, Q, mu0, mu1, work, xref, damping, dq):
+def _banded_kkt(n, ds, p, k, jac, parts, Q, mu0, mu1, sn, cs, damping, dq):
+    """:func:`_dense_kkt` in O(n): the stiffness's band in the node heights (kernels.stiffness) factored
+    by LDL^T, the end constraints and friction's low-rank terms as its border (kernels.banded)."""
+    Ka = parts[0]
+    nfree = n if p.rigid_rot else n + 1
+    for i in range(n):
+        Ka[i, WA] -= ds * (mu0 * cs[i] + mu1 * sn[i])
+    if damping > 0.0:
+        diag = np.empty(n + 1)
+        dense_diagonal(parts, n, ds, cs, diag)
+        for i in range(nfree):
+            Ka[i, WA] += damping * (abs(diag[i]) + 1.0 / ds)
+    Kz, Uz, Vz = height_band(parts, n, ds, cs, p.rigid_rot)
+    if banded.factor(Kz, WZ) < 0:
+        return False
+    rank = Uz.shape[0]
+    P = np.empty((rank + k, n + 1))
+    R = np.empty((rank + k, n + 1))
+    T = np.zeros((rank + k, rank + k))
+    P[:rank] = Uz
+    R[:rank] = Vz
+    for c in range(rank):
+        T[c, c] = -1.0
+    for c in range(k):
+        to_heights(n, ds, cs, jac[c], P[rank + c])
+        if p.rigid_rot:
+            P[rank + c, n] = 0.0
+        R[rank + c] = P[rank + c]
+    r = np.empty(n + 1)
+    for i in range(n + 1):
+        r[i] = Q[i] - jac[0, i] * mu0 - jac[1, i] * mu1
+    rz = np.empty(n + 1)
+    to_heights(n, ds, cs, r, rz)
+    if p.rigid_rot:
+        rz[n] = 0.0
+    dz = np.empty(n + 1)
+    if banded.bordered_solve(Kz, WZ, P, R, T, rz, dz, np.empty((rank + k, rank + k))) is None:
+        return False
+    to_angles(n, ds, cs, dz, dq)
+    if p.rigid_rot:
+        dq[n] = 0.0
+    for i in range(n + 1):
+        if not np.isfinite(dq[i]):
+            return False
+    return True
+
+
+@kernel
+def _contact_step(q, l, p, sym, dense, k, jac, Q, mu0, mu1, work, xref, damping, dq):
     """The Newton step for the piecewise-linear model of the walls (an active-set loop).
 
     The penalty is linearized with the set of contacts the step itself makes or breaks: a fillet
@@ -272,7 +167,9 @@ def _contact_step(q, l, p, mirror, k, jac, K, Q, mu0, mu1, work, xref, damping, 
     into the wall and the damped steps crawl. If the loop cycles between two sets (a contact whose
     step with it held leaves the wall and whose step without it passes the wall: the kink of the
     penalty lies inside the step), the step is taken with the union held, which the line search then
-    shortens. Returns False if a KKT system is singular.
+    shortens. Each KKT system is solved banded (:func:`_banded_kkt`), or densely for a mirror-restricted
+    run, for ``dense`` (the reference) and where a segment is too steep for the heights (cos q < MIN_COS).
+    Returns False if a KKT system is singular.
     """
     x, y, sn, cs, fx, fy, normal, wall, ycon, tfric, slip = work
     n = p.n
@@ -287,7 +184,7 @@ def _contact_step(q, l, p, mirror, k, jac, K, Q, mu0, mu1, work, xref, damping, 
     before = active.copy()     # ... and the one the pass before started from
     held = False
     for _ in range(_ACTIVE_SET_ITERS):
-        stiffness(q, l, p, active, x, xref, sn, cs, fx, fy, wall, ycon, tfric, slip, K)
+        parts = structured_stiffness(q, l, p, active, work, xref)
         for j in range(n + 1):
             q_mod[j] = Q[j]
             dfx[j] = 0.0
@@ -295,7 +192,7 @@ def _contact_step(q, l, p, mirror, k, jac, K, Q, mu0, mu1, work, xref, damping, 
         for j in range(1, n + 1):
             if active[j] == (normal[j] != 0.0):
                 continue
-            side, cw = _contact_sides(q, j, n, wall, ycon)
+            side, cw = contact_sides(q, j, n, wall, ycon)
             if active[j]:    # the force of a contact the step makes, from its present (negative) gap
                 f = -side * cw * p.k_wall * (side * ycon[j] - p.h)
             else:            # the forces of a contact the step breaks, taken away
@@ -314,7 +211,12 @@ def _contact_step(q, l, p, mirror, k, jac, K, Q, mu0, mu1, work, xref, damping, 
                 q_mod[j - 1] += f * ga
                 q_mod[j] += f * gb
         nodal_to_generalized(n, ds, sn, cs, dfx, dfy, q_mod)
-        if not _kkt_step(n, ds, p, mirror, k, jac, K, q_mod, mu0, mu1, sn, cs, damping, dq):
+        if sym or dense or not heights_ok(n, cs):
+            K = np.empty((n + 1, n + 1))
+            dense_stiffness(parts, n, ds, cs, K)
+            if not _dense_kkt(n, ds, p, sym, k, jac, K, q_mod, mu0, mu1, sn, cs, damping, dq):
+                return False
+        elif not _banded_kkt(n, ds, p, k, jac, parts, q_mod, mu0, mu1, sn, cs, damping, dq):
             return False
         changed = False
         dy = 0.0
@@ -357,23 +259,23 @@ def _fillet_trust(q, n, normal, dq, floor):
 
 
 @kernel
-def _on_manifold(q, n, ds, p, mirror, jac, mj, s_inv, sn, cs):
+def _on_manifold(q, n, ds, p, sym, jac, mj, s_inv, sn, cs):
     """Pull q back onto the end constraints along J^T (minimum norm); True on success."""
     for i in range(n):
         sn[i] = np.sin(q[i])
         cs[i] = np.cos(q[i])
     k = constraint_rows(n, ds, sn, cs, p.rigid_y, jac)
-    kr = 1 if mirror else k
+    kr = 1 if sym else k
     for c in range(2):
         for i in range(n + 1):
             mj[c, i] = jac[c, i] if c < kr else 0.0
-    if mirror:
+    if sym:
         row = mj[0].copy()
-        _mirror(row, n)
+        mirror(row, n)
         mj[0, :] = row
-    if not _schur(kr, jac, mj, n + 1, s_inv):
+    if not schur(kr, jac, mj, n + 1, s_inv):
         return False
-    return _restore(q, n, ds, p.L, kr, mj, s_inv)
+    return restore(q, n, ds, p.L, kr, mj, s_inv)
 
 
 @kernel
@@ -386,7 +288,7 @@ def _residual(q, l, p, xref, tprev, work, Q, jac):
     ds = l / n
     _generalized_forces(q, l, p, xref, tprev, x, y, sn, cs, fx, fy, normal, wall, ycon, tfric, slip, Q)
     k = constraint_rows(n, ds, sn, cs, p.rigid_y, jac)
-    res, mu0, mu1 = _least_squares_residual(k, jac, Q, n + 1, n, ds)
+    res, mu0, mu1 = least_squares_residual(k, jac, Q, n + 1, n, ds)
     norm = 0.0
     for i in range(n + 1):
         t = Q[i] - jac[0, i] * mu0 - jac[1, i] * mu1
@@ -403,19 +305,19 @@ def newton(q, l, p, r, xref, tprev):
     one force evaluation here (it costs about as much as n of them). The Python entry of the kernel
     :func:`_newton`.
     """
-    return _newton(q, l, p, r, *friction_history(p, xref, tprev))
+    return _newton(q, l, p, r, *friction_history(p, xref, tprev), False)
 
 
 @kernel
-def _newton(q, l, p, r, xref, tprev):
-    """:func:`newton`, with the friction history as forces.friction_history gives it."""
+def _newton(q, l, p, r, xref, tprev, dense):
+    """:func:`newton`, with the friction history as forces.friction_history gives it; ``dense``: every
+    KKT system solved densely (the reference of the banded solve)."""
     n = p.n
     ds = l / n
     work = work_arrays(n)
     sn = work[2]
     cs = work[3]
     Q = np.empty(n + 1)
-    K = np.empty((n + 1, n + 1))
     jac = np.zeros((2, n + 1))
     mj = np.zeros((2, n + 1))
     s_inv = np.zeros((2, 2))
@@ -429,8 +331,8 @@ def _newton(q, l, p, r, xref, tprev):
     damp = 0.0
 
     if r.mirror:
-        _mirror(q, n)
-    _scale_to_length(q, n, ds, p.L)
+        mirror(q, n)
+    scale_to_length(q, n, ds, p.L)
     if not _on_manifold(q, n, ds, p, r.mirror, jac, mj, s_inv, sn, cs):
         return CONSTRAINT_FAILED, 0, residual, mu0, mu1, n_eval
     norm, residual, mu0, mu1, k = _residual(q, l, p, xref, tprev, work, Q, jac)
@@ -452,7 +354,7 @@ def _newton(q, l, p, r, xref, tprev):
         accepted = False
         damping = damp
         while not accepted and damping <= _DAMP_MAX:
-            if not _contact_step(q, l, p, r.mirror, k, jac, K, Q, mu0, mu1, work, xref, damping, dq):
+            if not _contact_step(q, l, p, r.mirror, dense, k, jac, Q, mu0, mu1, work, xref, damping, dq):
                 break
             n_eval += 1
             big = 0.0
