@@ -13,9 +13,8 @@ of the friction coupling has negative eigenvalues of its own (-0.17 on scenarios
 with the indicator on, whose states the relaxation returns to when kicked: 35 false jumps).
 Dimensionless: about 1 for a state held firmly by bending and walls, 0 at a bifurcation or limit point, negative when the state is unstable. It is
 computed on the full space even for a mirror-restricted run, so it tells whether the symmetric branch
-is stable against asymmetric perturbations. Cost: one stiffness assembly, O(n^2), and a dense n x n
-eigenproblem (a finite-difference Hessian of 2n force evaluations, which agrees with it to 2e-8,
-tests/test_branches.py, made the indicator 4x as costly).
+is stable against asymmetric perturbations. Cost: O(n), a few banded factorizations in the node
+heights (kernels.spectrum; its fall-back, the dense n x n eigenproblem, is the tests' reference).
 """
 from __future__ import annotations
 
@@ -28,6 +27,7 @@ from .kernels.forces import friction_history, generalized_forces, work_arrays
 from .kernels.mass import assemble_banded, linearization
 from .kernels.stiffness import stiffness
 from .kernels.params import RodParams
+from .kernels.spectrum import FAST, lowest_eigenvalue
 
 
 @functools.lru_cache(maxsize=1)
@@ -40,8 +40,19 @@ def stability_margin(q, l, p: RodParams, xref, tprev, mu_x: float, mu_y: float, 
     """lambda_min of the constrained, mass-normalized stiffness at the equilibrium (q, l); with
     ``mode``, also its eigenvector (angles, size n+1, largest entry +1).
 
-    The dense algebra runs on one BLAS thread: at these sizes (n ~ 100-400) threads only contend
-    (measured 20x slower with the default thread pool on a 2-core machine)."""
+    O(n) by kernels.spectrum (frictionless: certified to EIG_TOL by Sylvester's inertia; with
+    friction: the real eigenvalue nearest 0, checked by the determinant's sign); where it cannot
+    certify its answer, the dense eigenproblem of :func:`dense_margin`."""
+    status, lam, vec = lowest_eigenvalue(q, l, p, *friction_history(p, xref, tprev), mu_x, mu_y)
+    if status != FAST:
+        return dense_margin(q, l, p, xref, tprev, mu_x, mu_y, mode)
+    return (lam, vec) if mode else lam
+
+
+def dense_margin(q, l, p: RodParams, xref, tprev, mu_x: float, mu_y: float, mode: bool = False):
+    """:func:`stability_margin` by the dense generalized eigenproblem, O(n^3): the fast path's
+    fall-back and its reference. Its algebra runs on one BLAS thread: at these sizes threads only
+    contend."""
     with _blas().limit(limits=1):
         return _margin(q, l, p, xref, tprev, mu_x, mu_y, mode)
 

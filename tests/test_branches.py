@@ -94,14 +94,16 @@ def _fd_stiffness(q, l, p, xref, tprev, step=1e-7):
 
 @pytest.mark.parametrize("name", ["default", "secondary_buckling", "rolling_sliding_point"])
 def test_the_indicator_is_the_finite_difference_one(monkeypatch, name):
-    """The indicator takes the exact tangent stiffness (kernels.newton.stiffness); with the Hessian
+    """The dense indicator takes the exact tangent stiffness (kernels.stiffness); with the Hessian
     by finite differences of the generalized forces instead (its former construction, 4x as costly) every
     step's indicator agrees to far below the neutral band rodsim.solver.UNSTABLE_TOL (1e-5) and the
     runs are the same: free, point contact, off-centre branch and unloading (default), both walls
     (secondary_buckling), sliding friction, whose tangent is non-symmetric (rolling_sliding_point)."""
+    import rodsim.solver as solver
     import rodsim.stability as st
     from rodsim.solver import UNSTABLE_TOL
     scene = rodsim.load_scenario(SCENARIOS / f"{name}.toml").with_(**{"solver.stability": True})
+    monkeypatch.setattr(solver, "stability_margin", st.dense_margin)
     exact = rodsim.simulate(scene).history
     monkeypatch.setattr(st, "tangent_stiffness", _fd_stiffness)
     fd = rodsim.simulate(scene).history
@@ -112,3 +114,60 @@ def test_the_indicator_is_the_finite_difference_one(monkeypatch, name):
     print(f"{name}: largest indicator difference {gap:.1e}")
     assert gap < 1e-2 * UNSTABLE_TOL
     np.testing.assert_allclose(exact["FA"], fd["FA"], rtol=1e-7, atol=1e-9)
+
+
+def _indicator_calls(monkeypatch):
+    """Record (fast, dense) for every indicator call of the runs that follow (the run takes the fast one)."""
+    import rodsim.solver as solver
+    import rodsim.stability as st
+    calls = []
+
+    def both(q, l, p, xref, tprev, mu_x, mu_y, mode=False):
+        fast = st.stability_margin(q, l, p, xref, tprev, mu_x, mu_y, mode=True)
+        dense = st.dense_margin(q, l, p, xref, tprev, mu_x, mu_y, mode=True)
+        calls.append((fast, dense))
+        return fast if mode else fast[0]
+
+    monkeypatch.setattr(solver, "stability_margin", both)
+    return calls
+
+
+def _assert_same_indicator(calls):
+    """Values within the fast path's certificate (EIG_TOL) plus the dense solver's round-off; the
+    modes of the unstable states (the ones kicked along) within what an eigenvalue certified to EIG_TOL
+    bounds, sqrt(EIG_TOL / gap), for a gap to the next eigenvalue of at least 1e-2."""
+    from rodsim.kernels.spectrum import EIG_TOL
+    fast = np.array([f[0] for f, _ in calls])
+    dense = np.array([d[0] for _, d in calls])
+    assert len(calls) > 20
+    np.testing.assert_allclose(fast, dense, rtol=0, atol=10 * EIG_TOL * max(1.0, np.abs(dense).max()))
+    for (lam, mode), (_, ref) in calls:
+        if lam < 0.0:
+            np.testing.assert_allclose(mode, ref, rtol=0, atol=np.sqrt(EIG_TOL / 1e-2))
+
+
+@pytest.mark.parametrize("path", sorted(SCENARIOS.glob("*.toml")), ids=lambda p: p.stem)
+def test_the_fast_indicator_is_the_dense_one_on_every_scenario(monkeypatch, path):
+    """kernels.spectrum's O(n) indicator against the dense eigenproblem at every call of the scenario
+    run with the indicator on, and the run the same as with the dense indicator (jump steps, patterns,
+    curves)."""
+    import rodsim.solver as solver
+    import rodsim.stability as st
+    scene = rodsim.load_scenario(path).with_(**{"solver.stability": True})
+    calls = _indicator_calls(monkeypatch)
+    fast = rodsim.simulate(scene)
+    _assert_same_indicator(calls)
+    monkeypatch.setattr(solver, "stability_margin", st.dense_margin)
+    dense = rodsim.simulate(scene)
+    assert fast.solver_stats["jumps"] == dense.solver_stats["jumps"]
+    assert list(fast.history["pattern"]) == list(dense.history["pattern"])
+    np.testing.assert_allclose(fast.history["FA"], dense.history["FA"], rtol=1e-9, atol=1e-9)
+
+
+def test_the_fast_indicator_is_the_dense_one_on_unstable_states(monkeypatch):
+    """The mirror-restricted run holds the symmetric branch past its pitchfork: negative indicators
+    (the certified shift below lambda_min), their modes, and the Morse index's neighbourhood."""
+    calls = _indicator_calls(monkeypatch)
+    _run(101, "mirror")
+    assert sum(f[0] < -1e-3 for f, _ in calls) >= 5
+    _assert_same_indicator(calls)
