@@ -1,6 +1,8 @@
 """The Numba decorator of every kernel: ``@kernel``.
 
 ``cache=True``: the machine code is kept on disk (``NUMBA_CACHE_DIR``, else ``__pycache__``).
+``nogil=True``: kernels are pure functions on arrays, so they release the GIL while they run (a
+thread pool or a Dask worker's event loop keeps running beside a solve).
 ``no_cfunc_wrapper=True``: kernels are called from Python or from other kernels, never passed as
 first-class function objects, so Numba need not build the C-callable wrapper it otherwise compiles
 for each of them (several per cent of the cold compile time). The option is not in Numba's public
@@ -18,4 +20,4 @@ def _has_option(name: str) -> bool:
     return hasattr(CPUTargetOptions, name)
 
 
-kernel = njit(cache=True, **({"no_cfunc_wrapper": True} if _has_option("no_cfunc_wrapper") else {}))
+kernel = njit(cache=True, nogil=True, **({"no_cfunc_wrapper": True} if _has_option("no_cfunc_wrapper") else {}))
