@@ -1,7 +1,7 @@
 """Stability indicator of an equilibrium: the lowest eigenvalue of the constrained stiffness.
 
 ``lambda_min`` of ``Z^T H Z v = lambda Z^T M Z v``, with H the Hessian of the Lagrangian
-``E + mu_x (x_B - L) + mu_y y_B`` (the exact tangent stiffness of kernels.newton.stiffness, with the
+``E + mu_x (x_B - L) + mu_y y_B`` (the exact tangent stiffness of kernels.stiffness, with the
 wall contacts that carry a force: the derivative of the generalized forces, tests/test_newton.py), Z a
 basis of the constraint tangent space and M the banded fictitious mass (the stiffness without axial
 load).
