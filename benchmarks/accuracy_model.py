@@ -2,7 +2,7 @@
 
     python benchmarks/accuracy_model.py [--quick] [--workers 2] [--cache FILE] [--no-verify | --verify-only]
 
-~2 min on 2 cores (--quick: ~20 s, a check of the script). Writes benchmarks/results/accuracy_model.json
+A few minutes on 2 cores (--quick: a check of the script). Writes benchmarks/results/accuracy_model.json
 (``accuracy_model_quick.json`` with --quick), prints the tables and the constants of rodsim/accuracy.py.
 Workflow: run it (or ``--no-verify``), copy the printed constants into rodsim/accuracy.py, then
 ``--verify-only`` (keeps the JSON's measurements and fit) checks the shipped constants against the fit
@@ -92,7 +92,8 @@ THEORY_RESIDUAL = 1e-9  # elastica states with a larger shooting residual are no
 VERIFY_SCENES = [(0.03, math.inf, math.inf, "mirror"), (0.15, math.inf, math.inf, "mirror"),
                  (0.07, math.inf, math.inf, "none"), (0.05, 300.0, 30.0, "none"), (0.03, 2000.0, 8.0, "none"),
                  (0.08, math.inf, 10.0, "none")]
-VERIFY_ACCURACY = {"rigid": [1e-2, 3e-3, 1e-3, 8e-4], "elastic": [1e-2, 3e-3, 1e-3]}  # (floor ~7e-4)
+VERIFY_ACCURACY = {"rigid": [1e-2, 3e-3, 1e-3, 8e-4], "elastic": [1e-2, 3e-3, 1e-3]}  # the finest just above the
+# wall penalty's floor at K_REF (rodsim.accuracy.smallest_accuracy)
 
 QUICK = dict(H_RIGID=[0.01, 0.05, 0.2], N_RIGID=[17, 25, 51, 101, 201], H_TOL=[0.05], N_TOL=[51],
              ELASTIC=[(0.05, math.inf, 5.0), (0.05, 500.0, 20.0)], N_ELASTIC=[51, 101],

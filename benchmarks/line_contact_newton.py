@@ -1,5 +1,5 @@
-"""Newton on the symmetric line contact, started from the elastica's own shape (the README's evidence
-that the discrete line contact is not converged).
+"""Newton on the symmetric line contact, started from the elastica's own shape: the evidence of
+docs/branches.md that the discrete line contact does not converge.
 
     python benchmarks/line_contact_newton.py [--segments 100 200] [--feed 3.5]
 

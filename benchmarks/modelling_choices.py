@@ -1,4 +1,4 @@
-"""Modelling choices: what each one costs and what accuracy it buys (issue 5).
+"""Modelling choices: what each one costs and what accuracy it buys.
 
     python benchmarks/modelling_choices.py [--quick] [--repeat 2]
 
@@ -48,9 +48,7 @@ Choices.
    compression shortens the geometric excess length: that is the extensibility error, measured
    against the node model's own inextensible limit (Richardson per load step on F_A(EA) = F_inf + c/EA
    from the two stiffest EA, the error falling as 1/EA); the rest of its difference to rodsim,
-   |F_inf / F_A,rodsim - 1|, is the contact model's (nodal against fillet walls). Checked once: this
-   F_inf matched rodsim's curve from before its contact moved to the fillet extrema (nodal walls too) to
-   1.5e-5 at N = 50 and 100, and the errors against it the former direct comparison to 1%. Load steps:
+   |F_inf / F_A,rodsim - 1|, is the contact model's (nodal against fillet walls). Load steps:
    10 equal steps to 2.8 h^2 (8 in free buckling, 2 in point contact); each step starts from the last
    shape with its heights scaled to the new length, as rodsim scales its angles. Convergence: largest
    nodal force residual per unit length below EXT_TOL (1e-4 EI/L^2; the F_A change from 10x tighter is

@@ -67,16 +67,19 @@ H = 0.05
 RTOL, ATOL = 1e-3, 1e-6        # |F_A - F_A,ref| <= RTOL |F_A,ref| + ATOL at every load step (tests/test_core.py)
 LOOP_RTOL = 2e-2               # friction: loop area within 2% of the reference's (or LOOP_ATOL) ...
 LOOP_ATOL = 1e-6               # ... and not below -LOOP_ATOL (EI/L). Where the stick spring never saturates
-                               # (stick_stiffness <= 1e4) the loop collapses to an elastic round trip whose
-                               # area is the load-step discretization of the friction history: -2e-9 ..
-                               # -1.4e-7 at 56 steps, halving with twice the steps, the same in the reference
-                               # and every method (measured). 1e-6 is 3e-4 of this scene's saturated loop
-                               # (3.24e-3); energy-creating chatter would show orders of magnitude above it.
+                               # the loop collapses to an elastic round trip whose tiny area is the load-step
+                               # discretization of the friction history (it halves with twice the steps, the
+                               # same in the reference and every method; the JSON lists these cells in
+                               # negative_loops_within_atol). LOOP_ATOL lies far below this scene's saturated
+                               # loop area, and far above that discretization noise, so energy-creating
+                               # chatter shows above it.
 WALL_WORK_RTOL = 1e-2          # ... and wall friction work within 1%
 REF_DT_FACTOR = 0.25           # reference runs: a quarter of the default pseudo-time step ...
 REF_TOLS = (1e-9, 1e-8, 1e-7)  # ... at the tightest tolerance both reference methods reach
 REF_METHODS = ("fire", "kinetic")
-PENALTY_LIMIT = 1e8            # above this stiffness F_A changes by < 4e-5 per decade (measured below)
+PENALTY_LIMIT = 1e8            # a stiffness whose reference does not converge is compared with the stiffest
+                               # converged reference at or above this one, where the penalty no longer changes
+                               # F_A by RTOL (penalty_effect_vs_1e7 in the JSON)
 
 
 # --- scenes -----------------------------------------------------------------------------------------
@@ -91,7 +94,7 @@ def frictionless(**changes) -> rodsim.Scene:
 
 
 def friction(**changes) -> rodsim.Scene:
-    """mu1 = 0.2, rigid clamp, N = 101, 2.9 h^2 in 56 steps and back (the README's energy-balance case)."""
+    """mu1 = 0.2, rigid clamp, N = 101, 2.9 h^2 in 56 steps and back (the energy-balance case of tests/test_metrics.py)."""
     n = 101
     base = rodsim.Scene(channel=rodsim.Channel(H), rod=rodsim.Rod(n), walls=rodsim.Walls(mu=0.2),
                         loading=rodsim.Loading(feed=2.9 * H * H, steps=56, unload=True),

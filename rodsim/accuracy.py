@@ -18,25 +18,21 @@ max over the load steps of |F_A / F_A,elastica - 1| <= e, F_A,elastica being the
 * frictionless walls (``walls.mu = 0``) and a clamp B that does not slip;
 * Delta_lA from 0 through free buckling, first contact and point contact, up to 2.8 h^2; the end of
   point contact (~3 h^2) and beyond is not covered: there the symmetric path bifurcates and the
-  simulator leaves it for an off-centre contact, not the elastica's line contact (README: branches);
+  simulator leaves it for an off-centre contact, not the elastica's line contact (docs/branches.md);
 * a rigid clamp (alpha = beta = inf), mirror-symmetric (``solver.symmetry = "mirror"``) or free run:
   fitted at h = 0.01, 0.02, 0.05, 0.1, 0.2 and N = 17..801;
 * an elastic clamp with alpha >= 200 and beta >= 5: fitted on (alpha, beta) = (500, 20), (200, 50),
   (inf, 5), (1000, 10), (200, 5), (1e4, 1e3), (200, inf) at h = 0.05 and on (inf, 5), (200, 5) at
-  h = 0.01, 0.02, 0.1, 0.2, N = 51..801. The model is the worst of these clamps, (inf, 5). Its error
-  falls as N^-2, as the rigid clamp's: the contact acts at the extremum of the rod's fillet curve and
-  moves continuously along the rod (rodsim/kernels/forces.py: walls), so F_A is smooth along the
-  curve (the former node contact rolled from node to node, F_A carried a sawtooth and the error fell
-  only as N^-1.2). (inf, 5) comes out 1.1x the rigid clamp's error, so an accuracy takes about 5% more
-  segments than with a rigid clamp; the other clamps' discretization errors are 1.4-10x smaller;
-* any ``walls.stiffness`` (F_A is linear in 1/k, checked for 1e6 <= k <= 1e7: the error is at most its
-  part at rigid walls plus D/k) and any tolerance (its error C_TOL tol / h, fitted for
-  1e-7 <= tol <= 1e-3).
+  h = 0.01, 0.02, 0.1, 0.2, N = 51..801. The model is the worst of these clamps. Its error falls as
+  N^-2, as the rigid clamp's: the contact acts at the extremum of the rod's fillet curve and moves
+  continuously along the rod (rodsim/kernels/forces.py: walls), so F_A is smooth along the curve;
+* any ``walls.stiffness`` (F_A is linear in 1/k: the error is at most its part at rigid walls plus
+  D/k) and any tolerance (its error C_TOL tol / h, fitted for 1e-7 <= tol <= 1e-3).
 
 Not covered (the same resolution is applied, but nothing is promised; the error there may behave
 differently): wall friction (mu1 > 0: friction history, stick-slip), line contact, secondary
 buckling and jumps, a slipping clamp B (protrusion), softer elastic clamps (several equilibria,
-README: limits), h < 0.01 (extrapolated with the constants of h = 0.01).
+docs/validation.md: tested ranges), h < 0.01 (extrapolated with the constants of h = 0.01).
 
 Error model (benchmarks/accuracy_model.py, data and fit in benchmarks/results/accuracy_model.json)
 ---------------------------------------------------------------------------------------------------
@@ -45,35 +41,23 @@ Error model (benchmarks/accuracy_model.py, data and fit in benchmarks/results/ac
 with N = rod.segments and (C(h), p) for the scene's :func:`regime`:
 
 * ``rigid_free``: rigid clamp fed no further than FREE_MARGIN x the elastica's first contact (free
-  buckling only, no wall penalty): p = 3.66 (least squares over N = 51..801; 3.1-4.0 per h: the
-  bending energy's dispersion correction, on by default, makes the free phases fourth order; the
-  error flattens near 1e-9 from N = 401 on, which lowers the fit at large h), C = 6.5..28;
+  buckling only, no wall penalty): the bending energy's dispersion correction, on by default, makes
+  the free phases fourth order, so p is close to 4;
 * ``rigid_contact``: rigid clamp through point contact. The error peaks just after first contact,
   where F_A(Delta_lA) is steep. Its discretization part (F_A extrapolated to rigid walls, 1/k = 0,
-  from runs at two wall stiffnesses) falls as N^-2 (least squares 2.004 over N = 51..801), C =
-  49..56, hardly less than without the dispersion correction (53..58): the error there comes with
-  the contact, not from the bending's dispersion (the free phase is fourth order with it).
-  The penalty part, 3.2e-4..4.2e-4 at the default stiffness, does not fall with N and peaks later
-  in point contact, not where the discretization part does, so the model (their sum) is 1.03-1.63x
-  the measured error (the most where the two are of one size, N ~ 401). It is twice the former node
-  contact's: the mirror-symmetric contact is one fillet extremum (the level middle segment, two nodes
-  of weight 1/2), one spring, where it was two touching nodes (penetration 4.9e-5 h against 2.4e-5
-  h). (The order of the README's convergence table mixes the N^-2 part with the N-independent
-  penalty part, on a grid that misses the peak.)
-* ``elastic``: any finite alpha or beta: p = 2.01 (least squares 2.005 over N = 51..801), C =
-  61..68. Its penalty part is the rigid clamp's D, the largest of any clamp (an elastic clamp's D is
-  0.02-0.84 of it, growing toward it as the clamp stiffens), so where the penalty part dominates
-  (N >= 401) the model is up to 2.1x the worst measured clamp's error.
+  from runs at two wall stiffnesses) falls as N^-2: the error there comes with the contact, not from
+  the bending's dispersion. The penalty part D/k does not fall with N and peaks later in point
+  contact than the discretization part, so their sum bounds the measured error from above. The
+  mirror-symmetric contact is one fillet extremum (the level middle segment), one penalty spring;
+* ``elastic``: any finite alpha or beta: p close to 2. Its penalty part is the rigid clamp's D, the
+  largest of any clamp (an elastic clamp's D grows toward it as the clamp stiffens).
 
 C(h) is the upper envelope of the measured discretization errors times N^p, per fitted h, corrected
-for peaks between load steps (measured on 0.001 h^2 grids: factors 1.00..1.13 rigid, the largest at
-N = 17, up to 1.03 elastic); between fitted h the larger neighbour is used. D(h) is the largest
-measured over N and clamps (it grows with N by 5% from N = 17 to 51, then falls by 0.3% to 801).
-SAFETY = 1.5 covers interpolation in h and N and clamps between the fitted ones; on held-out scenes
-(h = 0.03, 0.07, 0.15 rigid; three other elastic clamps) the measured error was 0.39-0.58 of the
-request (rigid) and 0.05-0.65 (elastic). The wall penalty sets the finest reachable accuracy:
-about 7e-4 at the default walls.stiffness 1e7 (5.5e-4 at h = 0.2; :func:`smallest_accuracy`), twice
-the node contact's 3.5e-4.
+for peaks between load steps (measured on finer load-step grids); between fitted h the larger
+neighbour is used. D(h) is the largest over N and clamps. SAFETY covers interpolation in h and N and
+clamps between the fitted ones. The model's ratio to the measured error, and its check on held-out
+scenes, are in benchmarks/results/accuracy_model.json (tabulated in docs/performance.md). The wall
+penalty sets the finest reachable accuracy (:func:`smallest_accuracy`).
 """
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Parameter study (issue 6): run scenarios/sweeps/parameter_study.toml into runs/parameter_study (resumable:
+"""Parameter study: run scenarios/sweeps/parameter_study.toml into runs/parameter_study (resumable:
 a rerun computes only missing points) and draw media/study_*.png.
 
     python scenarios/parameter_study.py [--workers N] [--scheduler ADDRESS] [--out DIR] [--plot-only]

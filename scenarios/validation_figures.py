@@ -1,12 +1,12 @@
 """Theory against simulation: writes media/theory_vs_simulation.png and media/convergence.png and prints
-the transition table quoted in the README.
+the theory's transition table (docs/validation.md).
 
     python scenarios/validation_figures.py
 
 For h in {0.01, 0.05, 0.1}: the exact elastica, the small-deformation (linear) theory and the discrete
 rod (N = 200), F_A against Delta_lA, both scaled by the linear theory's h^2 law. The discrete rod runs
 mirror-symmetric through point contact (where the symmetric branch is stable) and free beyond, where
-it leaves the symmetric branch (README, branches).
+it leaves the symmetric branch (docs/branches.md).
 """
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
 """Peer benchmark: rodsim against PyElastica on the frictionless channel, at equal accuracy in F_A.
 
-    /work/peer-venv/bin/python benchmarks/peers/pyelastica_channel.py [--quick] [--repeat 5] [--json PATH]
+    .venv-peer/bin/python benchmarks/peers/pyelastica_channel.py [--quick] [--repeat 5] [--json PATH]
 
 Needs PyElastica (``pip install -e ".[bench]"``; keep it in a separate venv, see benchmarks/peers/README.md).
 
@@ -10,8 +10,8 @@ Delta_lA fed quasi-statically at A (slope 0 at A); F_A compared with the exact e
 point contact), where the symmetric branch both codes follow is the elastica's. Error of a run = max over
 those points of |F_A / F_A,elastica - 1|. Everything printed is measured in this run.
 
-rodsim: public API (``rodsim.simulate``), FIRE with the banded mass, tol 1e-5 (the README's recommended
-setting), no symmetry restriction, odd segment counts, 14 equal load steps to 2.8 h^2 (the four points lie
+rodsim: public API (``rodsim.simulate``), FIRE with the banded mass, tol 1e-5 (the loosest tolerance of
+docs/performance.md), no symmetry restriction, odd segment counts, 14 equal load steps to 2.8 h^2 (the four points lie
 on that grid; rodsim solves all 14, PyElastica only the four). Time: wall time of ``simulate`` after
 compilation, median of ``--repeat``.
 
@@ -28,15 +28,15 @@ is of the order of the feed itself (7e-3), so the rest length is corrected (seca
 length inside matches the target within 0.02 h^2, and the elastica is evaluated at the rod's actual
 Delta_lA and span. Each relaxation runs until F_A changes by less than 1e-5 (relative) over 0.05 time
 units; the kinetic energy and the force residual at the end are reported. F_A = P_A - EI kappa_A^2 / 2
-(model.md): P_A the horizontal force in the first element, kappa_A the curvature extrapolated to A.
+(docs/model.md): P_A the horizontal force in the first element, kappa_A the curvature extrapolated to A.
 Variants: clamp placement ``plain`` (the clamped element starts at A, as in the library's examples: its
 rotation is held at its centre, ds/2 inside, so the span is effectively L - ds and F_A converges at first
 order) or ``centred`` (the rod extends ds/2 past A and B so the clamped elements are centred on them);
 r = h/10 (main) or h/20 (shows the extensibility floor); and ``J scaled``, a tuned variant outside
 PyElastica's usual use: the rotational inertia scaled up until the element rotation-shear mode no longer
 limits the time step (the statics do not depend on it). Even element counts: PyElastica's contact acts
-at element centres, and with a centre at mid-span the symmetric point contact is unstable (the discrete
-analogue of rodsim's even-N note in the README).
+at element centres, and with a centre at mid-span the symmetric point contact is unstable (a contact
+held at one discrete point, as a node-centred apex in rodsim: docs/model.md, walls).
 
 Ratio at equal accuracy: for each PyElastica run, rodsim's time at the same error is interpolated
 log-log along rodsim's error-time front; ratio = PyElastica time / that time ('upper bound' in the table:
@@ -80,9 +80,9 @@ PE_SWEEP_QUICK = (("centred", 0.1, False, (26, 50)), ("plain", 0.1, False, (26,)
 EI = 1.0
 MASS_PER_LENGTH = 1.0
 WALL_K = 1e7
-WALL_NU = 100.0           # about 0.1-0.2 of critical for one element on the wall spring (10 chattered)
+WALL_NU = 100.0           # about 0.1-0.2 of critical for one element on the wall spring (less lets it chatter)
 SURFACE_TOL = 1e-7
-DAMPING = 4 * 22.4        # 1/time: 4x the lowest clamped-clamped bending frequency (fastest of 0.5x-8x tried)
+DAMPING = 4 * 22.4        # 1/time: 4x the lowest clamped-clamped bending frequency (the fastest multiple tried)
 CFL = 0.8                 # fraction of the PositionVerlet stability limit 2 / omega_max
 CHECK_DT = 0.01           # time between convergence checks
 WINDOW = 5                # checks in the convergence window
