@@ -10,7 +10,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 README = ROOT / "README.md"
-DOCUMENTS = [README] + sorted((ROOT / "docs").glob("*.md"))
+DOCUMENTS = [README, ROOT / "benchmarks" / "peers" / "README.md"] + sorted((ROOT / "docs").glob("*.md"))
 README_LIMIT = 15_000          # characters: the front door is read in five minutes
 LINK = re.compile(r"!?\[[^\]]*\]\(([^)\s]+)\)")
 
