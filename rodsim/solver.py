@@ -29,6 +29,7 @@ from .kernels.fillet import extremum_weight
 from .kernels.forces import DISPERSION, stick_trial
 from .kernels.history import equilibrium_state, material_reference
 from .kernels.params import MASSES, METHODS, RelaxParams, RodParams
+from .kernels.jit import compile_notice
 from .kernels.newton import NO_DESCENT, newton
 from .kernels.relax import CONSTRAINT_FAILED, CONVERGED, DIVERGED, MAX_ITER, relax
 from .result import Result
@@ -296,7 +297,8 @@ def simulate(scene: Scene, progress: bool = False, stop=None) -> Result:
     """
     scene = resolve_accuracy(scene)
     rod, rp = kernel_params(scene)
-    compile_s = _compile(rod, rp, scene.solver.stability)
+    with compile_notice(progress):
+        compile_s = _compile(rod, rp, scene.solver.stability)
     n, L, FBmax, method = rod.n, rod.L, scene.clamp.FBmax, scene.solver.method
     schedule = _schedule(scene)
 

@@ -45,3 +45,18 @@ def test_the_kernel_cache_is_written_outside_the_package(tmp_path, user_dir):
     expected = numba_cache_dir if user_dir else tmp_path / "xdg" / "rodsim" / "numba"
     assert _index_files(expected, start), f"no cache entry under {expected}"
     assert not _index_files(PACKAGE, start), "a cache entry was written inside the package"
+
+
+def test_a_long_compilation_is_announced_once_and_a_short_one_not(capsys):
+    from rodsim.kernels.jit import compile_notice
+
+    with compile_notice(True, after=0.05):
+        time.sleep(0.5)                          # still "compiling" when the notice is due
+    err = capsys.readouterr().err
+    assert err.count("compiling kernels, first run only") == 1 and err.endswith("...\n")
+    with compile_notice(True, after=0.5):
+        pass                                     # done (a warm cache) before it is due
+    with compile_notice(False, after=0.05):
+        time.sleep(0.5)                          # no progress output asked for (--quiet)
+    time.sleep(0.7)
+    assert capsys.readouterr().err == ""

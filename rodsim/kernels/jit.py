@@ -19,7 +19,10 @@ for each of them (several per cent of the cold compile time). The option is not 
 documentation (its CPU target has it in 0.58-0.68); where a Numba lacks it, kernels are compiled
 without it rather than failing at their first call.
 """
+import contextlib
 import os
+import sys
+import threading
 from pathlib import Path
 
 from numba import config, njit
@@ -44,6 +47,10 @@ def cache_dir() -> Path:
     return base / "rodsim" / "numba"
 
 
+#: seconds after which a compilation still running is announced: loading every kernel from a warm
+#: cache ends well before it, even on a loaded machine; compiling them takes tens of seconds
+COMPILE_NOTICE_S = 3.0
+
 _njit = njit(cache=True, **({"no_cfunc_wrapper": True} if _has_option("no_cfunc_wrapper") else {}))
 
 
@@ -55,3 +62,20 @@ def kernel(func):
         return _njit(func)
     finally:
         config.CACHE_DIR = saved
+
+
+@contextlib.contextmanager
+def compile_notice(enabled: bool = True, after: float = COMPILE_NOTICE_S):
+    """Around the kernels' first calls: print one line to stderr if they are still compiling ``after``
+    seconds on (a cold cache); loading them from a warm cache ends sooner and prints nothing."""
+    def notice():
+        print(f"rodsim: compiling kernels, first run only (cached in {cache_dir()}) ...", file=sys.stderr, flush=True)
+
+    timer = threading.Timer(after, notice)
+    timer.daemon = True
+    if enabled:
+        timer.start()
+    try:
+        yield
+    finally:
+        timer.cancel()
