@@ -22,7 +22,8 @@ from .contact import transitions as _transitions
 COLUMNS = ["buckling_load", "first_contact_dlA", "first_contact_FA", "n_transitions", "transitions",
            "lost_motion", "slip_row_dlA", "slip_FA", "pattern_at_protrusion", "transmission",
            "max_thrust", "max_thrust_dlA", "max_dlA", "max_dlB", "loop_area", "backlash",
-           "work_A", "wall_work", "clamp_work", "energy_change", "energy_imbalance", "energy_imbalance_rel",
+           "work_A", "wall_work", "clamp_work", "energy_change", "snap_energy", "snaps", "energy_imbalance",
+           "energy_imbalance_rel",
            "steps", "converged"]
 
 
@@ -74,18 +75,19 @@ def compute(result_or_history, scene=None) -> dict:
     * Energy balance over the path (the solver's cumulative columns at the last row): ``work_A`` (work
       done at A, trapezoidal rule over the load steps), ``wall_work`` and ``clamp_work`` (friction work at
       the walls and at B), ``energy_change`` (stored energy at the end minus 0 for the initial straight
-      rod: bending, clamp springs, wall penalty, stick springs), ``energy_imbalance`` = work_A - wall_work
-      - clamp_work - energy_change and ``energy_imbalance_rel`` = imbalance / work_A (``None`` when
-      nothing was dissipated: |work_A| and the friction work below 1e-9 of the peak stored energy).
+      rod: bending, clamp springs, wall penalty, stick springs). Each step's work not accounted for,
+      its work at A - friction work - stored energy change, is split by the history's ``jump`` flag:
+      ``snap_energy`` sums it over the ``snaps`` flagged jumps (a jump between equilibrium branches
+      releases stored energy that the quasi-static path does not follow: physics, the kinetic energy
+      a snap dissipates; it also holds the trapezoidal rule's error over those steps);
+      ``energy_imbalance`` sums it over every other step (the discretization's error: the trapezoidal
+      rule of work_A, the solver's tolerance), and ``energy_imbalance_rel`` = energy_imbalance /
+      work_A (``None`` when nothing was dissipated: |work_A|, the friction work and the snap energy
+      below 1e-9 of the peak stored energy).
     * ``steps`` (rows), ``converged`` (every row converged).
     """
-    from .result import Result
-
-    if isinstance(result_or_history, Result):
-        history = result_or_history.history
-        scene = scene if scene is not None else result_or_history.scene
-    else:
-        history = result_or_history
+    history = getattr(result_or_history, "history", result_or_history)     # a Result, or its history
+    scene = scene if scene is not None else getattr(result_or_history, "scene", None)
     dlA = np.asarray(history["dlA"], float)
     dlB = np.asarray(history["dlB"], float)
     FA = np.asarray(history["FA"], float)
@@ -153,23 +155,35 @@ def compute(result_or_history, scene=None) -> dict:
     else:
         out["backlash"] = None
 
-    W = float(history["work_A"][-1])
-    Dw = float(history["wall_work"][-1])
-    Dc = float(history["clamp_work"][-1])
-    energy = np.asarray(history["energy"], float)
-    dE = float(energy[-1])                      # the initial straight rod stores nothing
-    imbalance = W - Dw - Dc - dE
-    scale = float(np.max(np.abs(energy))) if len(energy) else 0.0
-    tiny = 1e-9 * max(scale, 1e-300)
-    out.update({"work_A": W, "wall_work": Dw, "clamp_work": Dc, "energy_change": dE,
-                "energy_imbalance": imbalance,
-                "energy_imbalance_rel": (imbalance / W) if (abs(W) > tiny or Dw + Dc > tiny) and W != 0.0 else None})
+    out.update(_energy_balance(history))
     out["steps"] = n
-    out["converged"] = bool(np.all(history["converged"])) if "converged" in history else None
+    out["converged"] = bool(np.all(_flags(history["converged"]))) if "converged" in history else None
     if scene is not None:
         FBmax = scene.clamp.FBmax
         out["FBmax"] = FBmax if math.isfinite(FBmax) else math.inf
     return out
+
+
+def _flags(column) -> np.ndarray:
+    """A bool column as a bool array, whether from memory (bool) or from history.csv ("true"/"false")."""
+    return np.char.lower(np.asarray(column).astype(str)) == "true"
+
+
+def _energy_balance(history) -> dict:
+    """The energy balance over the path (see :func:`compute`), the snaps apart."""
+    work = np.asarray(history["work_A"], float)
+    friction = np.asarray(history["wall_work"], float) + np.asarray(history["clamp_work"], float)
+    energy = np.asarray(history["energy"], float)
+    per_step = np.diff(np.r_[0.0, work - friction - energy])      # each step's work not accounted for
+    jumps = _flags(history["jump"]) if "jump" in history else np.zeros(len(work), dtype=bool)
+    snap = float(np.sum(per_step[jumps]))
+    W, imbalance = float(work[-1]), float(np.sum(per_step[~jumps]))
+    tiny = 1e-9 * max(float(np.max(np.abs(energy))), 1e-300)
+    dissipated = abs(W) > tiny or float(friction[-1]) + snap > tiny
+    return {"work_A": W, "wall_work": float(history["wall_work"][-1]), "clamp_work": float(history["clamp_work"][-1]),
+            "energy_change": float(energy[-1]), "snap_energy": snap, "snaps": int(np.sum(jumps)),
+            "energy_imbalance": imbalance,
+            "energy_imbalance_rel": imbalance / W if dissipated and W != 0.0 else None}
 
 
 def flatten(metrics: dict) -> dict:

@@ -3,8 +3,9 @@
 Directory contract (read by rodsim.render and other tools):
 ``history.csv`` one row per load step (columns: :data:`HISTORY_COLUMNS`), ``shapes.npz`` (``x``, ``y``,
 ``contact_x``, ``normal_force``, ``wall``, ``slipping``: steps x nodes; ``theta_B``, ``B_slipping``: steps),
-``summary.json`` (``scenario`` as run, ``scene`` derived values, ``transitions``, ``metrics``
-(rodsim.metrics), ``timings``, ``solver``, ``status``), and ``curves.png`` when plotted.
+``summary.json`` (``name`` of the scenario, ``scenario`` as run, ``scene`` derived values, ``transitions``,
+``metrics`` (rodsim.metrics), ``timings``, ``solver``, ``status``), ``curves.png`` when plotted, and the
+marker ``.rodsim.json`` that makes it a run directory (rodsim.outdir).
 """
 from __future__ import annotations
 
@@ -12,12 +13,14 @@ import csv
 import io
 import json
 import math
-import os
-import shutil
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+
+from .metrics import compute as compute_metrics
+from .outdir import staged_run_dir
 
 HISTORY_COLUMNS = ["step", "dlA", "dlB", "FA", "PA", "FB", "PB", "pattern", "B_state", "max_penetration",
                    "residual", "iterations", "converged", "relaxations", "retries", "max_strain", "energy", "work_A",
@@ -43,14 +46,15 @@ def _jsonable(value):
 @dataclass
 class Result:
     """What :func:`rodsim.simulate` returns: the scene, the per-step history (column -> array), the
-    shapes (name -> array), the pattern transitions, timings (``compile_s`` apart from ``solve_s``)
-    and solver statistics."""
+    shapes (name -> array), the pattern transitions, timings (``compile_s`` apart from ``solve_s``),
+    solver statistics, and the scenario's ``name`` (its file's stem; the curves' title), if known."""
     scene: object
     history: dict
     shapes: dict
     transitions: list
     timings: dict
     solver_stats: dict
+    name: str | None = None
 
     def summary(self) -> dict:
         c = self.scene.clamp
@@ -62,9 +66,8 @@ class Result:
             scene["physical"] = {"h [m]": self.scene.channel.h * u.L, "FBmax [N]": c.FBmax * u.force,
                                  "alpha [N/m]": c.alpha * u.EI / u.L ** 3, "beta [N m/rad]": c.beta * u.EI / u.L,
                                  "feed [m]": self.scene.loading.feed * u.L, "force unit EI/L^2 [N]": u.force}
-        from .metrics import compute
-        return _jsonable({"status": "complete", "scenario": self.scene.to_dict(), "scene": scene,
-                          "transitions": self.transitions, "metrics": compute(self),
+        return _jsonable({"status": "complete", "name": self.name, "scenario": self.scene.to_dict(), "scene": scene,
+                          "transitions": self.transitions, "metrics": compute_metrics(self.history, self.scene),
                           "timings": self.timings, "solver": self.solver_stats})
 
     def columns(self) -> dict:
@@ -97,27 +100,17 @@ class Result:
             writer.writerow(row)
         return buf.getvalue()
 
-    def write(self, out_dir, plot: bool = True) -> Path:
-        """Write the run directory. Everything goes first to ``<out_dir>.incomplete/``, which is renamed
-        to ``out_dir`` only when complete; an existing ``out_dir`` is replaced."""
-        out_dir = Path(out_dir)
-        tmp = out_dir.with_name(out_dir.name + ".incomplete")
-        if tmp.exists():
-            shutil.rmtree(tmp)
-        tmp.mkdir(parents=True)
-        (tmp / "history.csv").write_text(self.history_csv())
-        np.savez_compressed(tmp / "shapes.npz", **self.shapes)
-        (tmp / "summary.json").write_text(json.dumps(self.summary(), indent=2) + "\n")
-        if plot:
-            from .render import plot_curves
-            plot_curves(tmp, tmp / "curves.png")
-        if out_dir.exists():
-            old = out_dir.with_name(out_dir.name + ".old")
-            if old.exists():
-                shutil.rmtree(old)
-            os.replace(out_dir, old)
-            os.replace(tmp, out_dir)
-            shutil.rmtree(old)
-        else:
-            os.replace(tmp, out_dir)
-        return out_dir
+    def write(self, out_dir, plot: bool = True, *, inputs: Iterable = (), replace: bool = False) -> Path:
+        """Write the run directory ``out_dir``, completely or not at all: the files go to a staging
+        directory beside it, renamed to ``out_dir`` when complete. An existing ``out_dir`` is replaced
+        only when it holds a previous run and nothing else, or with ``replace``; never when it holds one
+        of ``inputs`` (the files the run read). Raises :class:`rodsim.outdir.OutputError` otherwise."""
+        with staged_run_dir(out_dir, inputs, replace) as stage:
+            (stage / "history.csv").write_text(self.history_csv())
+            np.savez_compressed(stage / "shapes.npz", **self.shapes)
+            summary = self.summary()
+            (stage / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+            if plot:
+                from .render import RunData, plot_curves
+                plot_curves(RunData.from_summary(self.columns(), self.shapes, summary), stage / "curves.png")
+        return Path(out_dir)

@@ -44,6 +44,7 @@ import uuid
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from .outdir import prepare_sweep_dir
 from .result import _jsonable
 
 STATUS_COLUMNS = ["status", "error"]
@@ -256,8 +257,8 @@ def run_sweep(sweep_file, out_dir, workers=None, scheduler=None, progress=True) 
     """
     sweep = load_sweep(sweep_file) if not isinstance(sweep_file, Sweep) else sweep_file
     out_dir = Path(out_dir)
-    points_dir = out_dir / "points"
-    points_dir.mkdir(parents=True, exist_ok=True)
+    points_dir = prepare_sweep_dir(out_dir) / "points"     # a new, empty or previous sweep directory
+    points_dir.mkdir(exist_ok=True)
     for stale in points_dir.glob(".*.tmp"):      # left by a killed sweep mid-write
         stale.unlink(missing_ok=True)
     run_id = uuid.uuid4().hex[:12]

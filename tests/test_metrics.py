@@ -84,3 +84,26 @@ def test_energy_balance_with_wall_friction(steps):
     assert m["loop_area"] == pytest.approx(m["work_A"], rel=1e-9)
     assert abs(m["energy_imbalance_rel"]) < 0.02
     assert m["loop_area"] > 0                                   # dissipated work is never negative
+
+
+def test_the_energy_of_a_snap_is_reported_apart_from_the_imbalance():
+    """A frictionless load-unload cycle with a snap between branches: the loop encloses the energy the
+    snap releases (physics, ``snap_energy``), not an error of the energy balance. What is left once the
+    flagged jump step is set apart is the trapezoidal rule's error over the other steps: a few per cent
+    of work_A (1.6% at 200 load steps), where the snap alone is 98% of it."""
+    m = compute(rodsim.simulate(scene(**{"loading.steps": 200})))
+    assert m["wall_work"] == m["clamp_work"] == 0.0 and m["snaps"] >= 1
+    assert m["snap_energy"] > 0.9 * m["work_A"] > 0
+    assert m["snap_energy"] + m["energy_imbalance"] == pytest.approx(m["work_A"] - m["energy_change"], rel=1e-12)
+    assert abs(m["energy_imbalance_rel"]) < 0.05
+
+
+def test_metrics_read_from_history_csv_equal_those_in_memory(protrusion, tmp_path):
+    """compute() takes the history as written (bool columns as "true"/"false") as well as in memory."""
+    from rodsim.render import load_run
+
+    run = protrusion.write(tmp_path / "run", plot=False)
+    history = load_run(run).history
+    assert flatten(compute(history, protrusion.scene)) == flatten(compute(protrusion))
+    history["converged"][3] = "false"                       # as history.csv writes an unconverged step
+    assert compute(history)["converged"] is False

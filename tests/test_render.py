@@ -7,6 +7,7 @@ protrudes, then unloads along a lower force curve (a hysteresis loop).
 from __future__ import annotations
 
 import csv
+import dataclasses
 import json
 import sys
 import time
@@ -22,6 +23,7 @@ try:
 except ImportError:  # not installed and no rodsim/__init__.py yet: import from the checkout
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from rodsim.outdir import MARKER, OutputError, read_marker, write_marker
 from rodsim.render import load_run, plot_curves, render_animation
 from rodsim.render import animation
 from rodsim.render.curves import direction_runs
@@ -109,6 +111,7 @@ def make_run(run_dir: Path, n_load: int = 50, segments: int = 60, h: float = 0.0
     scene = dict(h=h, alpha=alpha, beta=beta, F1=FBmax / 0.6, mu_B=0.3, mu1=0.2, FBmax=FBmax,
                  segments=segments)
     (run_dir / "summary.json").write_text(json.dumps(dict(scene=scene, transitions=transitions)))
+    write_marker(run_dir, "run", ["history.csv", "shapes.npz", "summary.json"])
     return run_dir
 
 
@@ -156,7 +159,7 @@ def test_plot_curves_writes_a_png(tmp_path):
     assert path == run / "curves.png"
     assert path.read_bytes()[:8] == PNG_SIGNATURE
     assert iio.imread(path).shape[0] > 300
-    assert not [p for p in run.iterdir() if p.name.startswith(".")]   # no temporary left
+    assert not [p for p in run.iterdir() if p.name.startswith(".") and p.name != MARKER]   # no temporary left
 
 
 def test_animation_frame_counts_match_request(tmp_path):
@@ -188,18 +191,21 @@ def test_gif_of_60_frames_is_under_2_MB(tmp_path):
     assert size < 2e6
 
 
-def test_100_frames_render_in_seconds(tmp_path):
+def test_100_frames_render_completely(tmp_path):
+    """Both files hold every frame asked for (the time taken is printed, not asserted)."""
     run = make_run(tmp_path / "run")
     start = time.perf_counter()
-    render_animation(run, frames=100, progress=False)
+    paths = render_animation(run, frames=100, progress=False)
     elapsed = time.perf_counter() - start
-    sizes = {p.name: p.stat().st_size / 1e6 for p in run.glob("animation.*")}
+    sizes = {p.name: p.stat().st_size / 1e6 for p in paths}
     print(f"\n100 frames (GIF + MP4): {elapsed:.1f} s; sizes [MB]: {sizes}")
+    assert [count_frames(p) for p in paths] == [100, 100]
 
 
 def test_interrupted_render_leaves_no_partial_file(tmp_path, monkeypatch):
     run = make_run(tmp_path / "run")
     (run / "animation.mp4").write_bytes(b"previous render")
+    write_marker(run, "run", [*read_marker(run)["files"], "animation.mp4"])   # rodsim's own, an earlier render
     original = animation.AnimationFigure.render
 
     def failing_render(self, i, frame, n_frames):
@@ -212,4 +218,59 @@ def test_interrupted_render_leaves_no_partial_file(tmp_path, monkeypatch):
         render_animation(run, frames=10, progress=False)
     assert not (run / "animation.gif").exists()
     assert (run / "animation.mp4").read_bytes() == b"previous render"
-    assert not [p for p in run.iterdir() if p.name.startswith(".")]
+    assert not [p for p in run.iterdir() if p.name.startswith(".") and p.name != MARKER]
+
+
+# --- the curves figure: title, readable pattern names, the Delta_lB panel only when B moves, SI units --
+def _texts(fig):
+    return [t.get_text() for ax in fig.axes for t in ax.texts if t.get_text()]   # arrows have no text
+
+
+def test_curves_figure_is_titled_and_names_the_patterns(tmp_path):
+    from rodsim.render.curves import PATTERN_NAMES, curves_figure
+
+    data = dataclasses.replace(load_run(make_run(tmp_path / "run")), name="protrusion")
+    fig = curves_figure(data)
+    assert fig.get_suptitle() == "protrusion"
+    assert len(fig.axes) == 2                      # B slips in this run: the Delta_lB panel is shown
+    labels = set(_texts(fig))
+    assert labels and labels <= set(PATTERN_NAMES.values())
+    assert "rolling+sliding point" in labels and "rolling_sliding_point" not in labels
+
+
+def test_the_delta_lB_panel_is_left_out_when_B_never_moves(tmp_path):
+    from rodsim.render.curves import curves_figure
+
+    data = load_run(make_run(tmp_path / "run"))
+    still = dataclasses.replace(data, history={**data.history, "dlB": np.zeros(data.n_steps)})
+    fig = curves_figure(still)
+    assert len(fig.axes) == 1 and fig.axes[0].get_ylabel().startswith("force")
+
+
+def test_curves_are_plotted_in_SI_units_when_the_run_has_them(tmp_path):
+    from rodsim.render.curves import curves_figure
+
+    data = load_run(make_run(tmp_path / "run"))
+    L, force = 0.3, 2.5                               # m, N (EI/L^2)
+    h = data.history
+    si = {f"{k} [m]": h[k] * L for k in ("dlA", "dlB")} | {f"{k} [N]": h[k] * force for k in ("FA", "FB", "PA")}
+    physical = dataclasses.replace(data, history={**h, **si},
+                                   scene={**data.scene, "physical": {"FBmax [N]": data.FBmax * force}})
+    ax_force, ax_shift = curves_figure(physical).axes
+    assert ax_force.get_xlabel().endswith("[m]") and ax_force.get_ylabel() == "force  [N]"
+    assert ax_shift.get_ylabel().endswith("[m]")
+    plotted = np.concatenate([line.get_ydata() for line in ax_force.lines if len(line.get_ydata()) > 2])
+    assert np.max(plotted) == pytest.approx(np.max(si["PA [N]"]))
+    assert any(np.allclose(line.get_ydata(), data.FBmax * force) for line in ax_force.lines
+               if len(line.get_ydata()) == 2)      # the F_Bmax line, in N
+
+
+def test_a_run_written_from_memory_plots_as_it_reads_back(tmp_path):
+    """Result.write draws curves.png from the result in memory; drawn from the run directory it reads
+    back (as rodsim.render does for a saved run), the picture is the same, byte for byte."""
+    import rodsim
+    from conftest import scene
+
+    result = rodsim.simulate(scene(**{"loading.steps": 15, "loading.feed": 0.008, "clamp.preload": 30.0}))
+    out = dataclasses.replace(result, name="written").write(tmp_path / "run")
+    assert (out / "curves.png").read_bytes() == plot_curves(out, tmp_path / "again.png").read_bytes()

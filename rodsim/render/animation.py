@@ -2,7 +2,8 @@
 
 Reads the run directory only (never re-runs the simulator). Frames are drawn by moving artists on
 a single Agg figure and blitting them over a cached background, so hundreds of frames take seconds.
-Units: lengths in L, forces in EI/L^2.
+Units: lengths in L, forces in EI/L^2 (the curves and the caption in m and N when the scenario has
+``[units]``; the rod panel stays in L).
 """
 from __future__ import annotations
 
@@ -21,18 +22,22 @@ from matplotlib.figure import Figure
 from PIL import Image
 from tqdm import tqdm
 
+from ..outdir import OutputError, claim_run_files
 from . import style
 from .atomic import atomic_path
-from .curves import draw_curves
+from .curves import Curves, draw_curves, pattern_name
 from .rodpanel import RodPanel
 from .rundata import RunData, load_run
 
 MAX_DEFAULT_FRAMES = 300   # frames=None renders every step, but at most this many
+MAX_FRAMES = 10_000        # frames asked for at most (8 minutes at 20 fps)
+MAX_FPS = 100.0            # a GIF stores frame durations in 1/100 s, so faster cannot be shown
 SIZE_PX = (800, 480)       # frame width, height; multiples of 16 so ffmpeg never resizes
 DPI = 100
 ROD_BOX = (0.075, 0.535, 0.905, 0.36)      # figure fractions: left, bottom, width, height
 FORCE_BOX = (0.075, 0.095, 0.40, 0.33)
 SHIFT_BOX = (0.58, 0.095, 0.40, 0.33)
+FORCE_BOX_ALONE = (0.075, 0.095, 0.905, 0.33)   # when B never moves: no Delta_lB panel
 WHITE_BLENDS = (1.0, 0.75, 0.5, 0.25)      # GIF palette: each colour mixed with white
 
 
@@ -44,8 +49,8 @@ def frame_indices(n_steps: int, frames: int | None) -> np.ndarray:
     """
     if frames is None:
         frames = min(n_steps, MAX_DEFAULT_FRAMES)
-    if frames < 1:
-        raise ValueError(f"frames must be >= 1, got {frames}")
+    if not 1 <= frames <= MAX_FRAMES:
+        raise ValueError(f"frames must be in 1..{MAX_FRAMES}, got {frames}")
     return np.rint(np.linspace(0, n_steps - 1, frames)).astype(int)
 
 
@@ -75,15 +80,17 @@ class AnimationFigure:
         self.canvas = FigureCanvasAgg(self.fig)
         with _small_fonts():
             self.rod = RodPanel(self.fig.add_axes(ROD_BOX), data)
-            ax_force, ax_shift = self.fig.add_axes(FORCE_BOX), self.fig.add_axes(SHIFT_BOX)
-            draw_curves(ax_force, ax_shift, data, label_transitions=False)
+            b_moves = Curves.of(data).b_moves
+            ax_force = self.fig.add_axes(FORCE_BOX if b_moves else FORCE_BOX_ALONE)
+            ax_shift = self.fig.add_axes(SHIFT_BOX) if b_moves else None
+            self.curves = draw_curves(ax_force, ax_shift, data, label_transitions=False)
             point = dict(marker="o", ms=6, color=style.CURRENT, mec="white", mew=1.0, zorder=6)
-            self.point_force, = ax_force.plot([], [], **point)
-            self.point_shift, = ax_shift.plot([], [], **point)
+            self.points = [(ax.plot([], [], **point)[0], y) for ax, y in
+                           ((ax_force, self.curves.FA), (ax_shift, self.curves.dlB)) if ax is not None]
             self.info = self.fig.text(0.075, 0.975, "", ha="left", va="top", fontsize=9)
             self.counter = self.fig.text(0.995, 0.005, "", ha="right", va="bottom", fontsize=6,
                                          color=style.MUTED)
-        self.artists = [*self.rod.artists, self.point_force, self.point_shift, self.info, self.counter]
+        self.artists = [*self.rod.artists, *(p for p, _ in self.points), self.info, self.counter]
         for artist in self.artists:
             artist.set_animated(True)
         self.canvas.draw()
@@ -95,15 +102,15 @@ class AnimationFigure:
         The frame counter makes every frame differ from the previous one, so GIF writers that
         merge identical consecutive frames (Pillow does, unconditionally) keep them all.
         """
-        h = self.data.history
+        h, c = self.data.history, self.curves
         self.rod.update(i)
-        self.point_force.set_data([h["dlA"][i]], [h["FA"][i]])
-        self.point_shift.set_data([h["dlA"][i]], [h["dlB"][i]])
+        for point, y in self.points:
+            point.set_data([c.dlA[i]], [y[i]])
         self.info.set_text(
             f"step {h['step'][i]} / {h['step'][-1]}    "
-            rf"$\Delta l_A$ = {h['dlA'][i]:.4g} L    $F_A$ = {h['FA'][i]:.4g} EI/L$^2$    "
-            f"pattern: {h['pattern'][i]}    B: {h['B_state'][i]}"
-            rf" ($\Delta l_B$ = {h['dlB'][i]:.3g} L)")
+            rf"$\Delta l_A$ = {c.dlA[i]:.4g} {c.length_unit}    $F_A$ = {c.FA[i]:.4g} {c.force_unit}    "
+            f"pattern: {pattern_name(h['pattern'][i])}    B: {h['B_state'][i]}"
+            rf" ($\Delta l_B$ = {c.dlB[i]:.3g} {c.length_unit})")
         self.counter.set_text(f"frame {frame + 1}/{n_frames}")
         self.canvas.restore_region(self.background)
         for artist in self.artists:
@@ -122,15 +129,23 @@ def render_animation(run_dir: str | os.PathLike, frames: int | None = None, fps:
     """Render the run saved in ``run_dir`` to ``animation.gif`` and/or ``animation.mp4`` there.
 
     frames: number of frames (steps sampled evenly, see ``frame_indices``); fps: frames per
-    second. Each file is written to a temporary file and renamed when complete, so an interrupted
-    render leaves neither a partial file nor a stray temporary. Returns the paths written.
+    second, in (0, MAX_FPS]; frames at most MAX_FRAMES. ``run_dir`` must be a run directory rodsim wrote, and an
+    existing animation file is replaced only if rodsim wrote it (rodsim.outdir.claim_run_files).
+    Each file is written to a temporary file and renamed when complete, so an interrupted render
+    leaves neither a partial file nor a stray temporary. Returns the paths written.
     """
+    if not 0 < fps <= MAX_FPS:
+        raise ValueError(f"fps must be a number in (0, {MAX_FPS:g}], got {fps!r}")
     run_dir = Path(run_dir)
-    data = load_run(run_dir)
-    steps = frame_indices(data.n_steps, frames)
     targets = [run_dir / name for name, wanted in (("animation.gif", gif), ("animation.mp4", mp4)) if wanted]
     if not targets:
         return []
+    claim_run_files(run_dir, [t.name for t in targets])
+    try:
+        data = load_run(run_dir)
+    except (OSError, ValueError, KeyError) as exc:
+        raise OutputError(run_dir, f"cannot be read as a run ({exc})") from None
+    steps = frame_indices(data.n_steps, frames)
     figure = AnimationFigure(data)
     palette = gif_palette()
     with contextlib.ExitStack() as stack:

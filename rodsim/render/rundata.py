@@ -1,7 +1,8 @@
 """Read a saved run directory (``history.csv``, ``shapes.npz``, ``summary.json``).
 
 Everything is nondimensional, as written by the simulator: lengths in L, forces in EI/L^2,
-angles in rad (see ``docs/model.md``).
+angles in rad (see ``docs/model.md``); a scenario with ``[units]`` also has SI history columns
+(``dlA [m]``, ``FA [N]``, ...) and ``scene["physical"]``.
 """
 from __future__ import annotations
 
@@ -36,6 +37,7 @@ class RunData:
     scene : dict, ``summary.json``'s scene with numbers as float ("inf" -> inf), ``segments`` int.
     transitions : list of dict with keys ``step``, ``dlA``, ``FA``, ``from``, ``to``.
     path : the run directory, or None for data built in memory.
+    name : the scenario's name (``summary.json``'s ``name``), or None.
     """
 
     history: dict[str, np.ndarray]
@@ -43,6 +45,27 @@ class RunData:
     scene: dict[str, Any]
     transitions: list[dict[str, Any]] = field(default_factory=list)
     path: Path | None = None
+    name: str | None = None
+
+    @classmethod
+    def from_summary(cls, history: dict, shapes: dict, summary: dict, path: Path | None = None) -> "RunData":
+        """A run from its history columns, shapes and ``summary.json`` contents (as written, or as
+        :meth:`rodsim.Result.summary` returns them), checking that they agree on the number of steps."""
+        missing = [name for name in SHAPE_ARRAYS if name not in shapes]
+        if missing:
+            raise ValueError(f"{path or 'run'}: shapes.npz lacks arrays {missing}")
+        n_steps = len(history["step"])
+        for name in SHAPE_ARRAYS:
+            if len(shapes[name]) != n_steps:
+                raise ValueError(f"{path or 'run'}: shapes.npz[{name!r}] has {len(shapes[name])} steps, "
+                                 f"history.csv has {n_steps}")
+        return cls(history=history, shapes=shapes, scene=_scene(summary["scene"]),
+                   transitions=list(summary.get("transitions", [])), path=path, name=summary.get("name"))
+
+    @property
+    def physical(self) -> bool:
+        """True when the history has SI columns (the scenario had ``[units]``)."""
+        return "dlA [m]" in self.history
 
     @property
     def n_steps(self) -> int:
@@ -105,20 +128,4 @@ def load_run(run_dir: str | Path) -> RunData:
     with np.load(run_dir / "shapes.npz") as npz:
         shapes = {name: npz[name] for name in npz.files}
     summary = json.loads((run_dir / "summary.json").read_text())
-    missing = [name for name in SHAPE_ARRAYS if name not in shapes]
-    if missing:
-        raise ValueError(f"{run_dir / 'shapes.npz'}: missing arrays {missing}")
-    n_steps = len(history["step"])
-    for name in SHAPE_ARRAYS:
-        if len(shapes[name]) != n_steps:
-            raise ValueError(
-                f"{run_dir}: shapes.npz[{name!r}] has {len(shapes[name])} steps, "
-                f"history.csv has {n_steps}"
-            )
-    return RunData(
-        history=history,
-        shapes=shapes,
-        scene=_scene(summary["scene"]),
-        transitions=list(summary.get("transitions", [])),
-        path=run_dir,
-    )
+    return RunData.from_summary(history, shapes, summary, path=run_dir)
