@@ -9,8 +9,10 @@ Quick use::
 
 Layout: ``rodsim.kernels`` (Numba kernels on arrays), ``rodsim.scene`` / ``rodsim.scenario`` (the
 scene), ``rodsim.solver`` (the load path), ``rodsim.contact`` (pattern labels), ``rodsim.result``
-(outputs), ``rodsim.render`` (plots, animations), ``rodsim.theory`` (elastica and linear theory).
+(outputs), ``rodsim.outdir`` (which directories a command may write), ``rodsim.render`` (plots, animations), ``rodsim.theory`` (elastica and linear theory).
 """
+from importlib.metadata import PackageNotFoundError, version
+
 from .errors import RelaxationError, ScenarioError
 from .result import Result
 from .scenario import load_scenario
@@ -19,4 +21,7 @@ from .solver import simulate
 
 __all__ = ["Channel", "Clamp", "Contact", "Loading", "RelaxationError", "Result", "Rod", "Scene",
            "ScenarioError", "Solver", "Walls", "load_scenario", "simulate"]
-__version__ = "0.1.0"
+try:
+    __version__ = version("rodsim")        # pyproject.toml's version: the one source of truth
+except PackageNotFoundError:               # imported from a source tree that was never installed
+    __version__ = "unknown"

@@ -1,23 +1,43 @@
-"""Command line: ``rodsim run SCENARIO --out DIR [--set k=v ...] [--animate]``, ``rodsim animate DIR`` and
-``rodsim sweep SWEEP --out DIR [--workers N] [--scheduler ADDRESS]``."""
+"""Command line: ``rodsim run SCENARIO --out DIR [--set k=v ...] [--animate] [--replace]``,
+``rodsim animate DIR`` and ``rodsim sweep SWEEP --out DIR [--workers N] [--scheduler ADDRESS]``.
+
+Output directories follow rodsim.outdir: a run replaces only a previous run directory (``--replace``
+for any other directory, never one holding the scenario), a sweep resumes only a sweep directory,
+an animation goes only into a run directory.
+
+Exit status: 0 done; 2 bad input (an option, a scenario or sweep file, an output path that may not be
+written); 3 ``run``: a relaxation failed, nothing written; 4 ``sweep``: some points failed (their rows
+in results.csv say why, the others are complete); 5 ``sweep``: every point failed; 130 interrupted
+(SIGINT, SIGTERM), nothing half-written.
+"""
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import math
 import signal
 import sys
 import threading
+from pathlib import Path
 
 from .errors import RelaxationError, ScenarioError
+from .outdir import OutputError
+from .render.animation import MAX_DEFAULT_FRAMES, MAX_FPS, MAX_FRAMES
+
+EXIT_INPUT, EXIT_RELAXATION, EXIT_SOME_FAILED, EXIT_ALL_FAILED, EXIT_INTERRUPTED = 2, 3, 4, 5, 130
 
 
 def _run(args) -> int:
+    from .outdir import check_run_dir
     from .scenario import load_scenario
     from .solver import simulate
 
     scene = load_scenario(args.scenario, args.set)
+    check_run_dir(args.out, [args.scenario], args.replace)       # refused now, not after the run
     result = simulate(scene, progress=not args.quiet, stop=_STOP.is_set)
     _check_stop()
-    out = result.write(args.out)
+    result = dataclasses.replace(result, name=Path(args.scenario).stem)
+    out = result.write(args.out, inputs=[args.scenario], replace=args.replace)
     stats, times = result.solver_stats, result.timings
     print(f"{out}: {stats['load_steps']} load steps, {stats['iterations_per_step']:.0f} iterations/step, "
           f"compile {times['compile_s']:.2f} s, solve {times['solve_s']:.2f} s", file=sys.stderr)
@@ -42,36 +62,75 @@ def _sweep(args) -> int:
     info = run_sweep(args.sweep, args.out, workers=args.workers, scheduler=args.scheduler, progress=not args.quiet)
     print(f"{info['table']}: {info['points']} points ({info['ok']} ok, {info['failed']} failed), "
           f"{info['computed']} computed now, {info['skipped']} already done", file=sys.stderr)
-    return 0
+    if info["failed"] == 0:
+        return 0
+    if info["ok"] == 0:
+        print(f"rodsim: every point of the sweep failed; the error of each is in {info['table']}", file=sys.stderr)
+        return EXIT_ALL_FAILED
+    print(f"rodsim: {info['failed']} of {info['points']} points failed; their errors are in {info['table']}",
+          file=sys.stderr)
+    return EXIT_SOME_FAILED
+
+
+def _bounded(convert, low, high, low_open: bool, what: str):
+    """An argparse type: ``convert(text)`` within [low, high] ((low, high] if ``low_open``); the
+    message says which values are allowed (argparse prefixes the option's name)."""
+    def parse(text):
+        try:
+            value = convert(text)
+        except (ValueError, OverflowError):
+            value = None
+        if value is None or not (low < value if low_open else low <= value) or not value <= high:
+            raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}")
+        return value
+    return parse
+
+
+_FRAMES = _bounded(int, 1, MAX_FRAMES, False, f"a whole number of frames from 1 to {MAX_FRAMES}")
+_FPS = _bounded(float, 0.0, MAX_FPS, True, f"frames per second, a number > 0 and <= {MAX_FPS:g}")
+_WORKERS = _bounded(int, 1, math.inf, False, "a whole number of worker processes >= 1")
+
+
+def _add_animation_options(parser, frames_help: str):
+    parser.add_argument("--frames", type=_FRAMES, default=None, help=f"{frames_help}; 1 to {MAX_FRAMES}")
+    parser.add_argument("--fps", type=_FPS, default=20.0,
+                        help=f"animation frames per second, > 0 and <= {MAX_FPS:g} (default: 20)")
+    parser.add_argument("--quiet", action="store_true", help="no progress bars")
 
 
 def _parser() -> argparse.ArgumentParser:
+    from . import __version__
+
     parser = argparse.ArgumentParser(prog="rodsim", description="Elastic rod pushed through a channel into a friction clamp.")
+    parser.add_argument("--version", action="version", version=f"rodsim {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="simulate a scenario and write its run directory")
     run.add_argument("scenario", help="scenario TOML file")
-    run.add_argument("--out", required=True, help="output directory (written completely or not at all)")
+    run.add_argument("--out", required=True, metavar="DIR",
+                     help="run directory to write (completely or not at all); an existing one is replaced "
+                          "only if it holds a previous run and nothing else")
+    run.add_argument("--replace", action="store_true",
+                     help="replace DIR even if it is not a previous run directory (never one holding the scenario)")
     run.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
                      help="override a scenario value (repeatable)")
     run.add_argument("--animate", action="store_true", help="also render animation.gif and animation.mp4")
-    run.add_argument("--frames", type=int, default=None, help="animation frames (default: every step, at most 300)")
-    run.add_argument("--fps", type=float, default=20.0, help="animation frames per second")
-    run.add_argument("--quiet", action="store_true", help="no progress bar")
-    run.set_defaults(func=_run)
-    anim = sub.add_parser("animate", help="render a saved run directory to animation.gif and animation.mp4")
-    anim.add_argument("run_dir")
-    anim.add_argument("--frames", type=int, default=None)
-    anim.add_argument("--fps", type=float, default=20.0)
-    anim.add_argument("--quiet", action="store_true")
-    anim.set_defaults(func=_animate)
+    _add_animation_options(run, f"animation frames (default: every step, at most {MAX_DEFAULT_FRAMES})")
+    run.set_defaults(func=_run, path_option="--out")
+    anim = sub.add_parser("animate", help="render a saved run directory to animation.gif and animation.mp4",
+                          description="Render a run directory written by 'rodsim run' to animation.gif and "
+                                      "animation.mp4 in it (the rod in its channel above, the curves below).")
+    anim.add_argument("run_dir", metavar="RUN_DIR", help="run directory written by 'rodsim run'")
+    _add_animation_options(anim, f"frames, load steps sampled evenly (default: every step, at most {MAX_DEFAULT_FRAMES})")
+    anim.set_defaults(func=_animate, path_option="RUN_DIR")
     sweep = sub.add_parser("sweep", help="run (or resume) a parameter sweep and write DIR/results.csv")
     sweep.add_argument("sweep", help="sweep TOML file (base, [grid], [[points]])")
-    sweep.add_argument("--out", required=True, help="output directory (points/ kept as they finish; results.csv)")
-    sweep.add_argument("--workers", type=int, default=None, help="local worker processes (default: all cores)")
+    sweep.add_argument("--out", required=True, metavar="DIR",
+                       help="sweep directory: new, empty, or a previous sweep's (resumed: its finished points are kept)")
+    sweep.add_argument("--workers", type=_WORKERS, default=None, help="local worker processes, >= 1 (default: all cores)")
     sweep.add_argument("--scheduler", default=None, metavar="ADDRESS",
                        help="run on a Dask distributed scheduler (needs the 'cluster' extra)")
     sweep.add_argument("--quiet", action="store_true", help="no progress bar")
-    sweep.set_defaults(func=_sweep)
+    sweep.set_defaults(func=_sweep, path_option="--out")
     return parser
 
 
@@ -93,7 +152,12 @@ def _check_stop():
 
 def _interrupted() -> int:
     print("\nrodsim: interrupted; no output written", file=sys.stderr)
-    return 130
+    return EXIT_INTERRUPTED
+
+
+def _error(text: str) -> int:
+    print(f"rodsim: error: {text}", file=sys.stderr)
+    return EXIT_INPUT
 
 
 def main(argv=None) -> int:
@@ -102,17 +166,14 @@ def main(argv=None) -> int:
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGTERM, _terminate)
         signal.signal(signal.SIGINT, _terminate)
-    if getattr(args, "frames", None) is not None and args.frames < 1:
-        print("rodsim: error: --frames must be >= 1", file=sys.stderr)
-        return 2
     try:
         return args.func(args)
     except ScenarioError as exc:
         print(f"rodsim: scenario error: {exc}", file=sys.stderr)
-        return 2
+        return EXIT_INPUT
     except RelaxationError as exc:
         print(f"rodsim: relaxation failed: {exc}; nothing was written", file=sys.stderr)
-        return 3
+        return EXIT_RELAXATION
     except KeyboardInterrupt:
         return _interrupted()
     except SystemError:
@@ -120,9 +181,12 @@ def main(argv=None) -> int:
         if _STOP.is_set():
             return _interrupted()
         raise
-    except (FileNotFoundError, ValueError) as exc:
-        print(f"rodsim: error: {exc}", file=sys.stderr)
-        return 2
+    except OutputError as exc:
+        return _error(f"{args.path_option} {exc}")
+    except OSError as exc:
+        return _error(f"{exc.filename}: {exc.strerror}" if exc.filename else str(exc))
+    except ValueError as exc:
+        return _error(str(exc))
 
 
 if __name__ == "__main__":

@@ -1,5 +1,5 @@
 """Interrupted runs (issue 7): SIGINT (Ctrl-C) or SIGTERM half way through a long run leaves no run
-directory (or only DIR.incomplete), never DIR/history.csv; the process exits non-zero; stderr ends
+directory (nor its staging directory), never DIR/history.csv; the process exits non-zero; stderr ends
 with the one-line message and the progress bar (tqdm, leave=False) has been cleared."""
 import signal
 import subprocess
@@ -44,7 +44,7 @@ def test_interrupted_run_writes_nothing_and_says_so(tmp_path, signum):
     assert code != 0
     assert not (out / "history.csv").exists()
     leftovers = sorted(p.name for p in tmp_path.iterdir())
-    assert leftovers in ([], ["run.incomplete"]), leftovers
+    assert leftovers == [], leftovers
     assert err.endswith(MESSAGE + "\n"), repr(err[-200:])
     assert "Traceback" not in err
     # the bar was closed: after its last frame comes only the clearing (\r, blanks, \r), then the message
