@@ -22,7 +22,7 @@ from pathlib import Path
 
 from .errors import RelaxationError, ScenarioError
 from .outdir import OutputError
-from .render.animation import MAX_DEFAULT_FRAMES, MAX_FPS, MAX_FRAMES
+from .render.animation import MAX_DEFAULT_FRAMES, MAX_FPS, MAX_FRAMES, MIN_FPS
 
 EXIT_INPUT, EXIT_RELAXATION, EXIT_SOME_FAILED, EXIT_ALL_FAILED, EXIT_INTERRUPTED = 2, 3, 4, 5, 130
 
@@ -72,29 +72,29 @@ def _sweep(args) -> int:
     return EXIT_SOME_FAILED
 
 
-def _bounded(convert, low, high, low_open: bool, what: str):
-    """An argparse type: ``convert(text)`` within [low, high] ((low, high] if ``low_open``); the
-    message says which values are allowed (argparse prefixes the option's name)."""
+def _bounded(convert, low, high, what: str):
+    """An argparse type: ``convert(text)`` within [low, high] (nan is not); the message says which
+    values are allowed (argparse prefixes the option's name)."""
     def parse(text):
         try:
             value = convert(text)
         except (ValueError, OverflowError):
             value = None
-        if value is None or not (low < value if low_open else low <= value) or not value <= high:
+        if value is None or not low <= value <= high:
             raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}")
         return value
     return parse
 
 
-_FRAMES = _bounded(int, 1, MAX_FRAMES, False, f"a whole number of frames from 1 to {MAX_FRAMES}")
-_FPS = _bounded(float, 0.0, MAX_FPS, True, f"frames per second, a number > 0 and <= {MAX_FPS:g}")
-_WORKERS = _bounded(int, 1, math.inf, False, "a whole number of worker processes >= 1")
+_FRAMES = _bounded(int, 1, MAX_FRAMES, f"a whole number of frames from 1 to {MAX_FRAMES}")
+_FPS = _bounded(float, MIN_FPS, MAX_FPS, f"frames per second, a number from {MIN_FPS:g} to {MAX_FPS:g}")
+_WORKERS = _bounded(int, 1, math.inf, "a whole number of worker processes >= 1")
 
 
 def _add_animation_options(parser, frames_help: str):
     parser.add_argument("--frames", type=_FRAMES, default=None, help=f"{frames_help}; 1 to {MAX_FRAMES}")
     parser.add_argument("--fps", type=_FPS, default=20.0,
-                        help=f"animation frames per second, > 0 and <= {MAX_FPS:g} (default: 20)")
+                        help=f"animation frames per second, {MIN_FPS:g} to {MAX_FPS:g} (default: 20)")
     parser.add_argument("--quiet", action="store_true", help="no progress bars")
 
 

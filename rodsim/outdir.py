@@ -129,15 +129,19 @@ def staged_run_dir(out, inputs: Iterable = (), replace: bool = False) -> Iterato
     try:
         yield stage
         write_marker(stage, RUN, (p.name for p in stage.iterdir()))
-        target = check_run_dir(out, inputs, replace)      # again: the run may have taken minutes
+        target = check_run_dir(out, inputs, replace)      # again: DIR may have changed meanwhile
         if not target.exists():
             os.replace(stage, target)
             return
-        aside = target.with_name(f".{target.name}.old-{uuid.uuid4().hex[:8]}")
         marker = read_marker(target)
+        aside = target.with_name(f".{target.name}.old-{uuid.uuid4().hex[:8]}")
         os.replace(target, aside)
-        os.replace(stage, target)
-        _remove_run(aside, marker)
+        try:
+            os.replace(stage, target)
+        except BaseException:
+            os.replace(aside, target)                      # the previous run back in its place
+            raise
+        _remove_run(aside, marker if marker is not None and marker["kind"] == RUN else None)
     except OSError as exc:
         shutil.rmtree(stage, ignore_errors=True)
         raise OutputError(out, f"cannot write the run directory: {exc.strerror}") from None

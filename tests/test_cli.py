@@ -83,7 +83,7 @@ def test_animate_help_describes_every_option(capsys):
 
 # --- hostile values of every flag: exit 2, one message naming the parameter, never a traceback -----
 FRAMES = ["0", "-1", "abc", "1.5", "10001", "9" * 30]
-FPS = ["0", "-1", "nan", "inf", "-inf", "abc", "1e400", "101"]
+FPS = ["0", "-1", "nan", "inf", "-inf", "abc", "1e400", "101", "1e-300", "0.001"]
 
 
 @pytest.fixture(scope="module")

@@ -10,7 +10,7 @@ import shutil
 import pytest
 
 from rodsim.cli import main
-from rodsim.outdir import MARKER, read_marker
+from rodsim.outdir import MARKER, read_marker, write_marker
 
 from conftest import SCENARIOS
 
@@ -146,3 +146,15 @@ def test_animate_writes_only_into_a_run_directory_and_only_its_own_files(tmp_pat
     assert main(["animate", str(out), "--frames", "3", "--quiet"]) == 0
     assert {"animation.gif", "animation.mp4"} <= set(read_marker(out)["files"])
     assert main(["animate", str(out), "--frames", "2", "--quiet"]) == 0      # its own files: replaced
+
+
+def test_replace_takes_a_sweep_directory_only_when_asked(tmp_path, scenario, capsys):
+    out = tmp_path / "was-a-sweep"
+    (out / "points").mkdir(parents=True)
+    (out / "points" / "0123.json").write_text("{}\n")
+    write_marker(out, "sweep", ["points", "results.csv"])
+    assert _run(scenario, out) == 2
+    _refused(capsys, "not a rodsim run directory", "points")
+    assert (out / "points" / "0123.json").exists()
+    assert _run(scenario, out, "--replace") == 0
+    assert read_marker(out)["kind"] == "run" and not (out / "points").exists()

@@ -31,7 +31,7 @@ from .rundata import RunData, load_run
 
 MAX_DEFAULT_FRAMES = 300   # frames=None renders every step, but at most this many
 MAX_FRAMES = 10_000        # frames asked for at most (8 minutes at 20 fps)
-MAX_FPS = 100.0            # a GIF stores frame durations in 1/100 s, so faster cannot be shown
+MIN_FPS, MAX_FPS = 0.01, 100.0   # a GIF stores frame durations in 1/100 s, as 16 bits: 0.01 s to 655 s
 SIZE_PX = (800, 480)       # frame width, height; multiples of 16 so ffmpeg never resizes
 DPI = 100
 ROD_BOX = (0.075, 0.535, 0.905, 0.36)      # figure fractions: left, bottom, width, height
@@ -129,13 +129,13 @@ def render_animation(run_dir: str | os.PathLike, frames: int | None = None, fps:
     """Render the run saved in ``run_dir`` to ``animation.gif`` and/or ``animation.mp4`` there.
 
     frames: number of frames (steps sampled evenly, see ``frame_indices``); fps: frames per
-    second, in (0, MAX_FPS]; frames at most MAX_FRAMES. ``run_dir`` must be a run directory rodsim wrote, and an
+    second, from MIN_FPS to MAX_FPS; frames at most MAX_FRAMES. ``run_dir`` must be a run directory rodsim wrote, and an
     existing animation file is replaced only if rodsim wrote it (rodsim.outdir.claim_run_files).
     Each file is written to a temporary file and renamed when complete, so an interrupted render
     leaves neither a partial file nor a stray temporary. Returns the paths written.
     """
-    if not 0 < fps <= MAX_FPS:
-        raise ValueError(f"fps must be a number in (0, {MAX_FPS:g}], got {fps!r}")
+    if not MIN_FPS <= fps <= MAX_FPS:
+        raise ValueError(f"fps must be a number from {MIN_FPS:g} to {MAX_FPS:g}, got {fps!r}")
     run_dir = Path(run_dir)
     targets = [run_dir / name for name, wanted in (("animation.gif", gif), ("animation.mp4", mp4)) if wanted]
     if not targets:
