@@ -3,6 +3,9 @@
 (a) half-span: symmetric point contact past the point-to-line transition, kappa_A < 0;
 (b) asymmetric one-contact branch, born at a fold below the transition.
 """
+import inspect
+import itertools
+
 import numpy as np
 import pytest
 from scipy.integrate import quad
@@ -89,6 +92,42 @@ def test_reference_values_at_4h2(right):
     assert s.FA == pytest.approx(s.FB, rel=1e-12)  # frictionless: H is conserved through the contact
 
 
+def slope_error_bound(branch, n):
+    """First-order bound on the error of branch.slope(n) = e_7^T J^-1 e_7 (J: the central-difference
+    Jacobian, steps h_j = rel max(|z_j|, 1), of the x_c-constrained residual F at z = n.z); returns
+    (total, parts). Its sources:
+
+    - 'jacobian_roundoff': each evaluation of F carries an absolute error <= eps_F, so column j of
+      J is off by <= eps_F / h_j per entry, and the slope by |w^T dJ v| <= ||w||_1 eps_F
+      sum_j |v_j| / h_j, with v = J^-1 e_7 (= dz/dx_c) and w = e_7^T J^-1. eps_F is measured at
+      z as the largest departure from linearity of F under one-ulp nudges of each unknown (the
+      evaluation's own noise), at least machine eps (F's components are O(1) in L and rad);
+    - 'truncation': O(h_j^2); with the steps 30 times longer it grows 900-fold, so it is at most
+      (|s(30 rel) - s(rel)| + 2 round-off bound) / 899;
+    - 'solve_residual': z is off the branch by dz = J^-1 F(z), which moves the slope by
+      grad_z(s) . dz (grad_z(s) by central differences of the slope, steps 1e-4 max(|z_j|, 1))."""
+    xc = 0.5 + branch.side * n.u
+    F = lambda zz: br._xc_residual(zz, H, xc)  # noqa: E731
+    z, rel = n.z, inspect.signature(br._central_jacobian).parameters["rel"].default
+
+    def slope_at(zz, r=rel):
+        return branch.side * np.linalg.solve(br._central_jacobian(F, zz, r), np.eye(7)[6])[6]
+    J = br._central_jacobian(F, z)
+    Jinv = np.linalg.inv(J)
+    F0, eps_F = F(z), np.finfo(float).eps
+    for j, toward in itertools.product(range(z.size), (np.inf, -np.inf)):
+        zj = z.copy()
+        zj[j] = np.nextafter(z[j], toward)
+        eps_F = max(eps_F, np.max(np.abs(F(zj) - F0 - J[:, j] * (zj[j] - z[j]))))
+    roundoff = np.sum(np.abs(Jinv[6])) * eps_F * np.sum(np.abs(Jinv[:, 6]) / (rel * np.maximum(np.abs(z), 1.0)))
+    truncation = (abs(slope_at(z, 30 * rel) - slope_at(z)) + 2 * roundoff) / 899
+    dz = 1e-4 * np.maximum(np.abs(z), 1.0) * np.eye(z.size)
+    grad = np.array([(slope_at(z + d) - slope_at(z - d)) / (2 * d[k]) for k, d in enumerate(dz)])
+    parts = {"eps_F": float(eps_F), "jacobian_roundoff": float(roundoff), "truncation": float(truncation),
+             "solve_residual": float(np.abs(grad) @ (np.abs(Jinv) @ np.abs(F0)))}
+    return roundoff + truncation + parts["solve_residual"], parts
+
+
 def test_fold_is_a_fold(right):
     """At u_fold = |x_c - 1/2| the feed e(u) is stationary (de/du = 0, a minimum), the fixed-feed
     Jacobian is singular, and the outer and inner parts meet."""
@@ -96,7 +135,15 @@ def test_fold_is_a_fold(right):
     # de/du by central differences of the branch itself (independent of the implicit slope)
     slope = [(right.feed(u + du) - right.feed(u - du)) / (2 * du) for du in (1e-3, 1e-4)]
     print(f"fold: x_c = {0.5 + u:.8f}, e = {e / H**2:.8f} h^2, FD slopes {slope}")
-    assert right.slope(right.solve(u)) == pytest.approx(0.0, abs=1e-9)
+    # u_fold is brentq's root of the computed slope s(u) = s_true(u) + noise, |noise| <= err: it
+    # ends on a bracket [a, b] of width <= XTOL + 4 eps u (brentq's default rtol) with s(a) s(b)
+    # <= 0, so |s(u_fold)| <= |s(a) - s(b)| <= |ds/du| (XTOL + 4 eps u) + 2 err.
+    err, parts = slope_error_bound(right, right.solve(u))
+    d2e = (right.slope(right.solve(u + 1e-4)) - right.slope(right.solve(u - 1e-4))) / 2e-4
+    tol = abs(d2e) * (br.XTOL + 4 * np.finfo(float).eps * u) + 2 * err
+    print(f"slope error bound {err:.2e} {parts}; d2e/du2 {d2e:.4f}; tolerance {tol:.2e}")
+    assert right.slope(right.solve(u)) == pytest.approx(0.0, abs=tol)
+    assert abs(d2e) * 1e-6 > 10 * tol  # so a fold misplaced by 1e-6 in x_c fails the assertion
     assert abs(slope[1]) < 1e-7 and abs(slope[0]) < 1e-5
     assert right.slope(right.solve(u + 0.01)) > 2e-3 and right.slope(right.solve(u - 0.01)) < -2e-3
     curv = (right.feed(u + 1e-3) + right.feed(u - 1e-3) - 2 * e) / 1e-6
