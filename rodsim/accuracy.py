@@ -1,12 +1,14 @@
 """``solver.accuracy``: the segment count and tolerance for a requested relative error in F_A.
 
 A scene with ``[solver] accuracy = e`` (0 < e < 1; 0, the default, turns it off) is resolved by
-:func:`resolve`: it sets ``rod.segments`` and ``solver.tol`` (replacing the values the scene gives),
-and ``contact.line_length`` where the segment count needs it (at least 1.5 segments, the rule of
-:class:`~rodsim.scene.Scene`), to the cheapest resolution the error model says meets ``e``: the
+:func:`resolve`: it sets ``rod.segments`` and ``solver.tol`` (replacing the values the scene gives)
+to the cheapest resolution the error model says meets ``e`` (the pattern classifier's line length
+follows the segment count, :attr:`~rodsim.scene.Scene.line_length`): the
 fewest segments (odd: the segment counts the model was fitted on) and the loosest tolerance
 (at most MAX_TOL) whose own error stays within TOL_SHARE of ``e``. ``rodsim.load_scenario`` and
-``rodsim.simulate`` apply it, so a run's ``summary.json`` holds the resolved values
+``rodsim.simulate`` apply it (and so every route from a scenario table to a scene,
+:func:`rodsim.scenario.scene_from_table`: ``rodsim run``, ``rodsim sweep``), so a run's
+``summary.json`` holds the resolved values
 (``scenario.rod.segments``, ``scenario.solver.tol``, ``scene.segments``) next to the request
 (``scenario.solver.accuracy``). Resolving a resolved scene returns it unchanged.
 
@@ -80,7 +82,7 @@ from __future__ import annotations
 import math
 
 from .errors import ScenarioError
-from .scene import MAX_SEGMENTS, MIN_SEGMENTS, MAX_TOL, Contact, Scene
+from .scene import MAX_SEGMENTS, MIN_SEGMENTS, MAX_TOL, Scene, line_length_for
 
 # ---- fitted by benchmarks/accuracy_model.py (python benchmarks/accuracy_model.py); its data and
 # ---- fit: benchmarks/results/accuracy_model.json. Constants rounded up from the fit, p to 2 decimals.
@@ -184,7 +186,7 @@ def smallest_accuracy(scene: Scene) -> float:
 
 def plan(scene: Scene) -> dict:
     """The resolution for ``scene.solver.accuracy`` without building the scene: ``segments``, ``tol``,
-    ``line_length``, ``regime`` and the model's ``predicted`` error. Raises ScenarioError if the
+    ``line_length`` (the classifier's, at those segments), ``regime`` and the model's ``predicted`` error. Raises ScenarioError if the
     accuracy is out of reach (wall penalty, MAX_SEGMENTS)."""
     e, h, k = scene.solver.accuracy, scene.channel.h, scene.walls.stiffness
     if e <= 0.0:
@@ -205,18 +207,16 @@ def plan(scene: Scene) -> dict:
         raise ScenarioError(
             f"solver.accuracy={e:g} needs rod.segments={n} at channel.h={h:g} ({name.replace('_', ' ')} model), "
             f"more than the maximum {MAX_SEGMENTS}; ask for solver.accuracy >= {smallest_accuracy(scene):.2g}")
-    line_length = Contact.for_segments(n, scene.contact.line_length).line_length
-    return {"segments": n, "tol": tol, "line_length": line_length, "regime": name,
+    return {"segments": n, "tol": tol, "line_length": line_length_for(n, scene.contact.line_length), "regime": name,
             "predicted": predicted_error(scene, segments=n, tol=tol)}
 
 
 def resolve(scene: Scene) -> Scene:
-    """``scene`` with the segment count, tolerance (and contact.line_length if needed) that meet
-    ``solver.accuracy`` (the same scene when it is 0). Idempotent."""
+    """``scene`` with the segment count and tolerance that meet ``solver.accuracy`` (the same scene
+    when it is 0). Idempotent."""
     if scene.solver.accuracy == 0.0:
         return scene
     r = plan(scene)
-    if (scene.rod.segments, scene.solver.tol, scene.contact.line_length) == (r["segments"], r["tol"], r["line_length"]):
+    if (scene.rod.segments, scene.solver.tol) == (r["segments"], r["tol"]):
         return scene
-    return scene.with_(**{"rod.segments": r["segments"], "solver.tol": r["tol"],
-                          "contact.line_length": r["line_length"]})
+    return scene.with_(**{"rod.segments": r["segments"], "solver.tol": r["tol"]})

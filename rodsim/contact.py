@@ -4,7 +4,8 @@ A region is a run of contact nodes on one wall; two contact nodes belong to the 
 node between them lies within ``gap_tol * h`` of that wall. Its flat length is twice the force-weighted
 standard deviation of the contact positions: the distance between the two end forces of a flat segment,
 and at most one segment length for a point contact (so the point/line criterion is a fixed physical
-length, independent of the segment count once segments are shorter than it). A region slides when the
+length, independent of the segment count once segments are shorter than it; on a coarser mesh the
+scene raises it to 1.5 segments, :attr:`rodsim.scene.Scene.line_length`). A region slides when the
 nodes whose friction is saturated carry more than half of its normal force (only with mu1 > 0).
 """
 from __future__ import annotations

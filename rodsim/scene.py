@@ -10,14 +10,19 @@ from __future__ import annotations
 import dataclasses
 import math
 import numbers
+import warnings
 from dataclasses import dataclass, field
 
 from .errors import ScenarioError
 from .kernels.params import MASSES as KERNEL_MASSES, METHODS as KERNEL_METHODS
 
 MIN_SEGMENTS = 16
-MIN_LINE_SEGMENTS = 1.5    # contact.line_length spans at least this many segments (a point contact spreads over 2-3 nodes)
+MIN_LINE_SEGMENTS = 1.5    # the classifier's line length spans at least this many segments (a point contact
+                           # spreads over 2-3 nodes, one segment of force-weighted spread)
+LINE_LENGTH = 0.015        # L: the classifier's line length where contact.line_length is 0 (not set) and the mesh
+                           # resolves it (rod.segments >= MIN_LINE_SEGMENTS / LINE_LENGTH = 100)
 MAX_SEGMENTS = 5000        # the banded solves are O(n), the stability indicator O(n^3)
+MIN_LINE_LENGTH = MIN_LINE_SEGMENTS / MAX_SEGMENTS   # L: no allowed mesh resolves a shorter line length
 MAX_STEPS = 1_000_000
 MAX_CYCLES = 1000
 MAX_TOL = 1e-3             # EI/L^2: a looser residual no longer describes an equilibrium
@@ -184,22 +189,42 @@ class Solver:
         object.__setattr__(self, "accuracy", accuracy)
 
 
+class CoarseMeshWarning(UserWarning):
+    """A requested value is finer than the mesh resolves; the run uses the resolvable one instead."""
+
+
+def line_length_for(segments: int, line_length: float = 0.0) -> float:
+    """The line length (L) the classifier uses on a rod of ``segments`` segments: ``line_length``
+    (LINE_LENGTH when 0, not set), raised to the shortest flat the mesh tells from a point contact,
+    MIN_LINE_SEGMENTS segment lengths (MIN_LINE_SEGMENTS L / segments)."""
+    return max(line_length if line_length > 0.0 else LINE_LENGTH, MIN_LINE_SEGMENTS / segments)
+
+
 @dataclass(frozen=True)
 class Contact:
-    """Pattern classification: a contact region counts as a line when its flat length exceeds
-    ``line_length`` (L), which must span at least 1.5 segments (a point contact spreads over at most
-    two or three nodes); nodes within ``gap_tol * h`` of a wall join neighbouring contacts into one region."""
-    line_length: float = 0.015
+    """Pattern classification: a contact region counts as a line when its flat length exceeds the line
+    length (L); nodes within ``gap_tol * h`` of a wall join neighbouring contacts into one region.
+    ``line_length = 0`` (the default) means: LINE_LENGTH, or on a mesh too coarse to resolve it the
+    shortest flat it resolves (:func:`line_length_for`, MIN_LINE_SEGMENTS segments; a point contact
+    spreads over one). A line length set below that is raised to it with a CoarseMeshWarning.
+    :attr:`Scene.line_length` is the value used."""
+    line_length: float = 0.0
     gap_tol: float = 0.01
 
     @classmethod
-    def for_segments(cls, segments: int, line_length: float = 0.015, gap_tol: float = 0.01) -> "Contact":
-        """The classification for a rod of ``segments`` segments: ``line_length``, raised where needed to
-        span MIN_LINE_SEGMENTS segments (the rule Scene checks)."""
-        return cls(line_length=max(line_length, MIN_LINE_SEGMENTS / segments), gap_tol=gap_tol)
+    def for_segments(cls, segments: int, line_length: float = 0.0, gap_tol: float = 0.01) -> "Contact":
+        """The classification for a rod of ``segments`` segments, with the line length set explicitly to
+        :func:`line_length_for` (the value a scene derives)."""
+        return cls(line_length=line_length_for(segments, line_length), gap_tol=gap_tol)
 
     def __post_init__(self):
-        object.__setattr__(self, "line_length", _number("contact.line_length", self.line_length, low=1e-4, high=0.5))
+        line_length = _number("contact.line_length", self.line_length, low=0.0, high=0.5)
+        if 0.0 < line_length < MIN_LINE_LENGTH:
+            raise ScenarioError(f"contact.line_length={line_length!r} is shorter than any mesh resolves: it needs "
+                                f"rod.segments >= {MIN_LINE_SEGMENTS:g} / contact.line_length, more than the maximum "
+                                f"{MAX_SEGMENTS}; give contact.line_length >= {MIN_LINE_LENGTH:g}, or 0 to derive it "
+                                f"from the mesh")
+        object.__setattr__(self, "line_length", line_length)
         object.__setattr__(self, "gap_tol", _number("contact.gap_tol", self.gap_tol, low=0.0, high=1.0))
 
 
@@ -248,11 +273,13 @@ class Scene:
 
     def __post_init__(self):
         n, h = self.rod.segments, self.channel.h
-        if MIN_LINE_SEGMENTS / n > self.contact.line_length:   # the expression of Contact.for_segments
-            need = math.ceil(MIN_LINE_SEGMENTS / self.contact.line_length)
-            raise ScenarioError(
-                f"rod.segments={n} too few to resolve contact.line_length={self.contact.line_length}: "
-                f"need rod.segments >= {need} (or a larger contact.line_length)")
+        asked = self.contact.line_length
+        if 0.0 < asked < self.line_length:
+            warnings.warn(f"contact.line_length={asked:g} is shorter than {MIN_LINE_SEGMENTS:g} segments of "
+                          f"rod.segments={n}, the shortest flat the mesh tells from a point contact: classifying "
+                          f"with line length {self.line_length:.4g} (rod.segments >= "
+                          f"{math.ceil(MIN_LINE_SEGMENTS / asked - 1e-9)} resolves {asked:g})",
+                          CoarseMeshWarning, stacklevel=3)
         if self.solver.symmetry == "mirror" and not (
                 math.isinf(self.clamp.alpha) and math.isinf(self.clamp.beta) and self.walls.mu == 0.0):
             raise ScenarioError("solver.symmetry = 'mirror' needs a mirror-symmetric scene: clamp.alpha = "
@@ -264,6 +291,12 @@ class Scene:
                 f"resolution (at most {capacity:.4g} for channel.h={h}, rod.segments={n})")
 
     @property
+    def line_length(self) -> float:
+        """The line length (L) the pattern classifier uses: contact.line_length, or LINE_LENGTH if it is
+        0, raised to what rod.segments resolves (:func:`line_length_for`)."""
+        return line_length_for(self.rod.segments, self.contact.line_length)
+
+    @property
     def feed_capacity(self) -> float:
         """Largest Delta_lA the scene can hold: the extra length of a wave y = h sin(2 pi x / lambda)
         filling the clearance with the shortest wavelength the mesh resolves (lambda = 8 segments),
@@ -273,7 +306,9 @@ class Scene:
 
     def with_(self, **changes) -> "Scene":
         """A copy with dotted-key changes, e.g. ``scene.with_(**{"channel.h": 0.02})`` or ``with_(h=0.02)``
-        for a key whose name is unique across sections."""
+        for a key whose name is unique across sections. The values are nondimensional, as the scene's
+        (changes in a scenario file's units, SI with ``[units]``: rodsim.scenario.scene_from_table);
+        ``solver.accuracy`` is not resolved here (rodsim.simulate resolves it)."""
         sections = {name: dataclasses.asdict(getattr(self, name)) for name in SECTIONS}
         for key, value in changes.items():
             section, _, name = key.rpartition(".")

@@ -393,7 +393,7 @@ def simulate(scene: Scene, progress: bool = False, stop=None) -> Result:
             else:
                 stability = stability_margin(eq.q, eq.l, rod, eq.xref, eq.tprev, *eq.mu)
             regions = find_regions(eq.xcon, eq.y, eq.normal, eq.wall, eq.slip, rod.h, rod.mu,
-                                   scene.contact.line_length, scene.contact.gap_tol)
+                                   scene.line_length, scene.contact.gap_tol)
             seg = np.hypot(np.diff(eq.x), np.diff(eq.y))
             rows.append({
                 "step": step, "dlA": dlA, "dlB": dlB, "FA": eq.FA, "PA": eq.PA, "FB": eq.FB, "PB": eq.PB,

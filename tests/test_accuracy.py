@@ -88,7 +88,7 @@ def test_finer_request_takes_more_segments_and_resolving_is_idempotent():
         scene = accuracy.resolve(_requested(h, e))
         assert accuracy.resolve(scene) == scene
         assert scene.rod.segments % 2 == 1 and scene.rod.segments >= rodsim.scene.MIN_SEGMENTS
-        assert 1.5 / scene.rod.segments <= scene.contact.line_length + 1e-15
+        assert 1.5 / scene.rod.segments <= scene.line_length + 1e-15
         assert accuracy.predicted_error(scene) <= e
         counts.append(scene.rod.segments)
     assert counts == sorted(counts) and len(set(counts)) == len(counts)
@@ -102,8 +102,9 @@ def test_accuracy_off_leaves_the_scene_alone():
 
 def test_coarse_request_widens_the_line_length():
     scene = accuracy.resolve(_requested(0.05, 5e-2))
-    assert scene.rod.segments < 1.5 / rodsim.Contact().line_length     # fewer than the default 0.015 allows
-    assert scene.contact.line_length == pytest.approx(1.5 / scene.rod.segments)
+    assert scene.rod.segments < 1.5 / rodsim.scene.LINE_LENGTH     # fewer than the default 0.015 needs
+    assert scene.line_length == pytest.approx(1.5 / scene.rod.segments) == accuracy.plan(scene)["line_length"]
+    assert scene.contact.line_length == 0.0                        # derived from the mesh, not rewritten
 
 
 def test_elastic_clamp_takes_its_own_model():

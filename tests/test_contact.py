@@ -4,21 +4,24 @@ The states are built the way the penalty model produces them (walls y = +-h, pen
 node): a smooth rod shape, and normal forces k * penetration at the nodes that pass a wall, or for a
 flat segment the two end forces that hold it (its interior carries no force: zero curvature), each put
 on the two nodes around its point of application by the lever rule (consistent nodal loads). The labels
-and flat lengths must not depend on the segment count.
+and flat lengths must not depend on the segment count, down to meshes too coarse for the default line
+length (the scene then classifies with 1.5 segments, rodsim.scene.line_length_for).
 """
 import numpy as np
 import pytest
 
+import rodsim
 from rodsim.contact import find_regions, pattern_label
+from rodsim.scene import line_length_for
+
+from conftest import SCENARIOS
 
 H = 0.05
 K = 1e7                # penalty stiffness per node (EI/L^3), the model's default
-LINE_LENGTH = 0.015    # contact.line_length default
 GAP_TOL = 0.01         # contact.gap_tol default
-SEGMENTS = (50, 100, 200, 400)
-# a point contact spreads over up to two nodes, one segment: it is told from a line only where segments
-# are shorter than the line length (Scene requires rod.segments >= 1.5 / line_length = 100)
-RESOLVED = tuple(n for n in SEGMENTS if 1.5 / n <= LINE_LENGTH)
+# a point contact spreads over up to two nodes, one segment: it is told from a line where segments are
+# shorter than the line length, so below 100 segments the scene's line length is 1.5 segments
+SEGMENTS = (40, 50, 100, 200, 400)
 
 
 def _nodes(n):
@@ -69,8 +72,9 @@ def line_contact(n, a=0.3537, b=0.4537, end_force=30.0, kappa=40.0, side=1):
 
 
 def _classify(x, y, normal, wall, slip=None, mu=0.0, h=H):
+    """Regions and label with the line length a scene of len(x) - 1 segments uses."""
     slip = np.zeros(x.shape, bool) if slip is None else slip
-    regions = find_regions(x, y, normal, wall, slip, h, mu, LINE_LENGTH, GAP_TOL)
+    regions = find_regions(x, y, normal, wall, slip, h, mu, line_length_for(len(x) - 1), GAP_TOL)
     return regions, pattern_label(regions)
 
 
@@ -82,7 +86,7 @@ def test_no_contact_is_none():
     assert regions == [] and label == "none"
 
 
-@pytest.mark.parametrize("n", RESOLVED)
+@pytest.mark.parametrize("n", SEGMENTS)
 @pytest.mark.parametrize("side,wall_name", [(1, "upper"), (-1, "lower")])
 def test_point_contact(n, side, wall_name):
     x, y, normal, wall = point_contact(n, side=side)
@@ -110,10 +114,9 @@ def test_line_contact_same_flat_length_at_every_segment_count(n):
     assert r.force == pytest.approx(60.0)
 
 
-@pytest.mark.parametrize("n", RESOLVED)
+@pytest.mark.parametrize("n", SEGMENTS)
 def test_short_flat_below_line_length_is_a_point(n):
-    """A flat segment shorter than contact.line_length (here 0.01 < 0.015) is a point at every n that
-    resolves the line length (Scene requires n >= 1.5 / line_length = 100)."""
+    """A flat segment shorter than the line length (here 0.01 < 0.015) is a point at every n."""
     x, y, normal, wall = line_contact(n, 0.4, 0.41)
     regions, label = _classify(x, y, normal, wall)
     assert label == "rolling_point"
@@ -140,7 +143,7 @@ def test_two_wall_contact_is_multiple(n):
     assert regions[0].x0 < 0.5 < regions[1].x0
 
 
-@pytest.mark.parametrize("n", RESOLVED)
+@pytest.mark.parametrize("n", SEGMENTS)
 def test_two_contacts_on_one_wall_are_multiple(n):
     """Two point contacts on the upper wall with the rod clear of the wall between them (after the
     flat segment buckles)."""
@@ -152,7 +155,7 @@ def test_two_contacts_on_one_wall_are_multiple(n):
     assert all(r.wall == "upper" and not r.is_line for r in regions)
 
 
-@pytest.mark.parametrize("n", RESOLVED)
+@pytest.mark.parametrize("n", SEGMENTS)
 def test_slipping_versus_sticking_point(n):
     x, y, normal, wall = point_contact(n)
     contact = normal > 0
@@ -173,3 +176,14 @@ def test_slipping_versus_sticking_line(n):
     assert normal[one_end].sum() == pytest.approx(0.5 * normal.sum())
     regions, label = _classify(x, y, normal, wall, slip=one_end, mu=0.3)
     assert label == "rolling_line" and not regions[0].sliding
+
+
+@pytest.mark.parametrize("name", ["default", "secondary_buckling"])
+def test_a_coarse_run_classifies_as_the_fine_one(name):
+    """rod.segments = 40 or 50 (fewer than the default line length needs) runs, and its patterns are
+    those of 100 segments: free, point contact (and two contacts past 10 h^2 in secondary_buckling),
+    free again on unloading, step for step."""
+    base = rodsim.load_scenario(SCENARIOS / f"{name}.toml").with_(**{"solver.stability": False})
+    labels = {n: list(rodsim.simulate(base.with_(**{"rod.segments": n})).history["pattern"]) for n in (40, 50, 100)}
+    assert labels[40] == labels[50] == labels[100]
+    assert labels[100][0] == labels[100][-1] == "none" and "rolling_point" in labels[100]

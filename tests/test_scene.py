@@ -1,5 +1,6 @@
 """Bad input gets a clear error naming the parameter, before any computation."""
 import math
+import warnings
 
 import pytest
 
@@ -16,7 +17,6 @@ from conftest import SCENARIOS, scene
     ("channel.h", math.inf, "channel.h"),
     ("rod.segments", 8, "rod.segments"),
     ("rod.segments", 100.5, "rod.segments must be an integer"),
-    ("rod.segments", 60, "rod.segments=60 too few"),
     ("clamp.alpha", -1.0, "clamp.alpha"),
     ("clamp.beta", math.nan, "clamp.beta"),
     ("clamp.mu", -0.1, "clamp.mu"),
@@ -31,6 +31,7 @@ from conftest import SCENARIOS, scene
     ("solver.method", "newtonish", "solver.method"),
     ("solver.tol", -1e-6, "solver.tol"),
     ("solver.symmetry", "left", "solver.symmetry"),
+    ("contact.line_length", 1e-4, r"contact.line_length=0.0001 is shorter than any mesh resolves: it needs rod.segments"),
     ("channel.h", "wide", "channel.h must be a number"),
 ])
 def test_bad_value_names_the_parameter(key, value, words):
@@ -85,3 +86,27 @@ def test_friction_capacity():
     assert scene(**{"clamp.preload": 50.0, "clamp.mu": 1.0}).clamp.FBmax == 100.0
     assert scene(**{"clamp.preload": math.inf, "clamp.mu": 0.0}).clamp.FBmax == 0.0
     assert math.isinf(scene().clamp.FBmax)
+
+
+@pytest.mark.parametrize("segments", [16, 40, 50, 99, 100, 101, 400])
+def test_a_coarse_mesh_derives_the_line_length(segments):
+    """A rough run is computed: with contact.line_length not set, the classifier's line length is
+    LINE_LENGTH where the mesh resolves it and MIN_LINE_SEGMENTS segments where it does not, silently."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        s = scene(**{"rod.segments": segments})
+    assert s.contact.line_length == 0.0
+    assert s.line_length == max(rodsim.scene.LINE_LENGTH, rodsim.scene.MIN_LINE_SEGMENTS / segments)
+    assert s.with_(**{"rod.segments": 400}).line_length == rodsim.scene.LINE_LENGTH   # a request, not a freeze
+
+
+def test_a_line_length_the_mesh_cannot_resolve_is_raised_with_a_warning():
+    with pytest.warns(rodsim.scene.CoarseMeshWarning,
+                      match=r"contact.line_length=0.015 is shorter than 1.5 segments of rod.segments=40.*"
+                            r"classifying with line length 0.0375 \(rod.segments >= 100 resolves 0.015\)"):
+        s = scene(**{"rod.segments": 40, "contact.line_length": 0.015})
+    assert s.line_length == 1.5 / 40 and s.contact.line_length == 0.015
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert scene(**{"rod.segments": 40, "contact.line_length": 0.05}).line_length == 0.05
+        assert scene(**{"rod.segments": 100, "contact.line_length": 0.015}).line_length == 0.015
