@@ -10,6 +10,10 @@ The sweep file (TOML; these names are a contract other tools read)::
     "channel.h" = 0.08
     "loading.feed" = 0.0192
 
+A point runs the scene ``rodsim run BASE --set key=value ...`` runs (rodsim.scenario.scene_from_table):
+its values are in the base scenario's units (SI for the keys of rodsim.scene.PHYSICAL_KEYS when the
+base has ``[units]``), and ``solver.accuracy`` is resolved per point.
+
 Output directory::
 
     DIR/points/<key>.json   one file per finished point (ok or failed), written atomically as it
@@ -29,7 +33,6 @@ base scenario as a parsed table, not a path, so they need rodsim installed but n
 """
 from __future__ import annotations
 
-import copy
 import csv
 import hashlib
 import io
@@ -80,17 +83,26 @@ def _canonical(value):
 
 
 def point_key(base: dict, point: dict) -> str:
-    """A stable hash (16 hex digits) of the scene a point runs: the base scenario table with the
-    point's values, resolved to every setting, defaults included (so a resumed sweep does not reuse
-    points computed under a default that has since changed, and a value given explicitly equal to its
-    default is the same point); a point that does not resolve (ScenarioError) is keyed by the table
-    and its values."""
+    """A stable hash (16 hex digits) of the scene a point runs, the one run_point builds
+    (rodsim.scenario.scene_from_table: the point's values in the base's units, solver.accuracy
+    resolved), with every setting, defaults included (so a resumed sweep does not reuse points
+    computed under a default that has since changed, and a value given explicitly equal to its
+    default, or one that solver.accuracy replaces, is the same point); a point that does not
+    resolve (ScenarioError) is keyed by the table and its values."""
     from .errors import ScenarioError
-    from .scene import scene_from_dict
+    from .scenario import scene_from_table
     try:
-        what = {"scene": scene_from_dict(copy.deepcopy(base)).with_(**point).to_dict()}
+        return scene_key(scene_from_table(base, point))
     except ScenarioError:
-        what = {"base": base, "point": dict(point)}
+        return _hash({"base": base, "point": dict(point)})
+
+
+def scene_key(scene) -> str:
+    """A stable hash (16 hex digits) of every setting of a Scene: the resume key of a point that runs it."""
+    return _hash({"scene": scene.to_dict()})
+
+
+def _hash(what: dict) -> str:
     text = json.dumps(_canonical(what), sort_keys=True)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
@@ -148,20 +160,19 @@ def load_sweep(path) -> Sweep:
 
 
 def run_point(base: dict, point: dict) -> dict:
-    """Simulate one point (base scenario table + dotted-key values); never raises for a failed run.
+    """Simulate one point (base scenario table + dotted-key values in its units, the scene of
+    rodsim.scenario.scene_from_table, as ``rodsim run BASE --set ...``); never raises for a failed run.
 
     Returns ``{status, error, metrics, curve, elapsed_s}``; ``curve`` holds the Delta_lA, Delta_lB,
     F_A columns and B_state of the history (for plots without rerunning)."""
     from .errors import RelaxationError, ScenarioError
     from .metrics import compute
-    from .scene import scene_from_dict
+    from .scenario import scene_from_table
     from .solver import simulate
 
     t0 = time.perf_counter()
     try:
-        scene = scene_from_dict(copy.deepcopy(base))
-        scene = scene.with_(**point) if point else scene
-        result = simulate(scene)
+        result = simulate(scene_from_table(base, point))
         metrics = compute(result)
         h = result.history
         curve = {"dlA": h["dlA"].tolist(), "dlB": h["dlB"].tolist(), "FA": h["FA"].tolist(),
@@ -251,9 +262,12 @@ def _client(scheduler):
 def run_sweep(sweep_file, out_dir, workers=None, scheduler=None, progress=True) -> dict:
     """Run (or resume) a sweep; returns ``{points, computed, skipped, ok, failed, table, run_id}``.
 
-    ``workers``: local processes (default ``os.cpu_count()``; 1 computes in this process).
-    ``scheduler``: a Dask scheduler address (or a ``distributed.Client``) instead of local processes.
+    ``workers``: local processes (default ``os.cpu_count()``; 1 computes in this process; < 1 raises
+    SweepError). ``scheduler``: a Dask scheduler address (or a ``distributed.Client``) instead of local
+    processes.
     """
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+        raise SweepError(f"workers must be an integer >= 1 (or None: all cores), got {workers!r}")
     sweep = load_sweep(sweep_file) if not isinstance(sweep_file, Sweep) else sweep_file
     out_dir = Path(out_dir)
     points_dir = out_dir / "points"
@@ -295,8 +309,6 @@ def run_sweep(sweep_file, out_dir, workers=None, scheduler=None, progress=True) 
                     client.close()
         elif todo:
             workers = workers or os.cpu_count() or 1
-            if workers < 1:
-                raise SweepError(f"--workers must be >= 1, got {workers}")
             if workers == 1:
                 for k, p in todo:
                     finished(k, p, run_point(sweep.base, p))

@@ -5,12 +5,14 @@ import signal
 import subprocess
 import sys
 import time
+import tomllib
 from pathlib import Path
 
 import pytest
 
+from rodsim import ScenarioError, load_scenario, simulate
 from rodsim.metrics import COLUMNS
-from rodsim.sweep import load_records, load_sweep, run_sweep
+from rodsim.sweep import SweepError, load_records, load_sweep, point_key, run_point, run_sweep, scene_key
 
 from conftest import ROOT, SCENARIOS
 
@@ -136,3 +138,48 @@ def test_a_point_is_keyed_by_the_scene_it_runs(monkeypatch):
     monkeypatch.setattr(Rod.__init__, "__defaults__", (100, False))
     assert point_key(base, {}) == point_key(base, {"rod.dispersion_correction": False}) != default
     assert point_key(base, {"channel.h": -1.0}) != point_key(base, {"channel.h": -2.0})   # unresolvable
+
+
+GUIDEWIRE = SCENARIOS / "coronary_guidewire.toml"       # [units]: channel.h, feed, ... in SI
+QUICK = {"loading.steps": 6, "solver.stability": False}
+
+
+def _sets(point):
+    """The --set arguments of a point (TOML values)."""
+    return [f"{k}={str(v).lower() if isinstance(v, bool) else repr(v)}" for k, v in point.items()]
+
+
+@pytest.mark.parametrize("point", [dict(QUICK, **{"channel.h": 0.0006}),        # m, as in the file
+                                   dict(QUICK, **{"solver.accuracy": 0.05, "loading.steps": 20})])
+def test_a_point_runs_the_scene_rodsim_run_runs(point):
+    """A sweep point on a base with [units] is `rodsim run BASE --set ...`: its values in the base's
+    units (SI), the base's SI values converted, solver.accuracy resolved on the converted scene; the
+    resume key is that scene's."""
+    base = tomllib.loads(GUIDEWIRE.read_text())
+    scene = load_scenario(GUIDEWIRE, _sets(point))
+    assert scene.channel.h == pytest.approx(point.get("channel.h", 0.000822) / 0.04)
+    assert point_key(base, point) == scene_key(scene)
+    record = run_point(base, point)
+    assert record["status"] == "ok", record["error"]
+    assert record["curve"]["FA"] == simulate(scene).history["FA"].tolist()
+
+
+def test_keys_in_si_behave_as_in_set():
+    base = tomllib.loads(GUIDEWIRE.read_text())
+    assert point_key(base, dict(QUICK, **{"channel.h": 0.000822})) == point_key(base, QUICK)   # the base's value
+    # 0.02055 is the base's h in L: in metres it is half the length, as with --set
+    record = run_point(base, {"channel.h": 0.02055})
+    assert record["status"] == "failed" and "channel.h must be <= 0.2" in record["error"]
+    with pytest.raises(ScenarioError, match=r"channel.h must be <= 0.2"):
+        load_scenario(GUIDEWIRE, ["channel.h=0.02055"])
+    # solver.accuracy replaces rod.segments: the same scene, the same point
+    accurate = dict(QUICK, **{"solver.accuracy": 0.05})
+    assert point_key(base, dict(accurate, **{"rod.segments": 333})) == point_key(base, accurate)
+
+
+@pytest.mark.parametrize("workers", [0, -1, 1.5, True])
+def test_run_sweep_refuses_bad_workers(tmp_path, workers):
+    path = _sweep_file(tmp_path, {"rod.segments": [101]})
+    with pytest.raises(SweepError, match="workers must be an integer >= 1"):
+        run_sweep(path, tmp_path / "out", workers=workers, progress=False)
+    assert not (tmp_path / "out").exists()
