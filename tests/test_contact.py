@@ -5,14 +5,13 @@ node): a smooth rod shape, and normal forces k * penetration at the nodes that p
 flat segment the two end forces that hold it (its interior carries no force: zero curvature), each put
 on the two nodes around its point of application by the lever rule (consistent nodal loads). The labels
 and flat lengths must not depend on the segment count, down to meshes too coarse for the default line
-length (the scene then classifies with 1.5 segments, rodsim.scene.line_length_for).
+length (the scene then classifies with 1.5 segments, Scene.line_length).
 """
 import numpy as np
 import pytest
 
 import rodsim
 from rodsim.contact import find_regions, pattern_label
-from rodsim.scene import line_length_for
 
 from conftest import SCENARIOS
 
@@ -74,7 +73,8 @@ def line_contact(n, a=0.3537, b=0.4537, end_force=30.0, kappa=40.0, side=1):
 def _classify(x, y, normal, wall, slip=None, mu=0.0, h=H):
     """Regions and label with the line length a scene of len(x) - 1 segments uses."""
     slip = np.zeros(x.shape, bool) if slip is None else slip
-    regions = find_regions(x, y, normal, wall, slip, h, mu, line_length_for(len(x) - 1), GAP_TOL)
+    line_length = rodsim.Scene(rod=rodsim.Rod(len(x) - 1)).line_length
+    regions = find_regions(x, y, normal, wall, slip, h, mu, line_length, GAP_TOL)
     return regions, pattern_label(regions)
 
 

@@ -12,7 +12,7 @@ import pytest
 
 from rodsim import ScenarioError, load_scenario, simulate
 from rodsim.metrics import COLUMNS
-from rodsim.sweep import SweepError, load_records, load_sweep, point_key, run_point, run_sweep, scene_key
+from rodsim.sweep import SweepError, load_records, load_sweep, point_key, run_point, run_sweep
 
 from conftest import ROOT, SCENARIOS
 
@@ -130,7 +130,6 @@ def test_a_point_is_keyed_by_the_scene_it_runs(monkeypatch):
     is the same point, and a changed default makes every point new (a resumed sweep reran the old
     model's points after rod.dispersion_correction became the default)."""
     from rodsim.scene import Rod
-    from rodsim.sweep import point_key
     base = {"rod": {"segments": 101}}
     default = point_key(base, {})
     assert point_key(base, {"rod.dispersion_correction": True}) == default
@@ -155,6 +154,7 @@ def test_a_point_runs_the_scene_rodsim_run_runs(point):
     """A sweep point on a base with [units] is `rodsim run BASE --set ...`: its values in the base's
     units (SI), the base's SI values converted, solver.accuracy resolved on the converted scene; the
     resume key is that scene's."""
+    from rodsim.sweep import scene_key
     base = tomllib.loads(GUIDEWIRE.read_text())
     scene = load_scenario(GUIDEWIRE, _sets(point))
     assert scene.channel.h == pytest.approx(point.get("channel.h", 0.000822) / 0.04)
