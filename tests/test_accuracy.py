@@ -16,7 +16,7 @@ from rodsim import accuracy
 from rodsim.cli import main
 from rodsim.theory import elastica_curve
 
-from conftest import SCENARIOS
+from tests.helpers import SCENARIOS
 
 FEED_H2 = 2.5
 

@@ -11,7 +11,7 @@ import pytest
 
 import rodsim
 
-from conftest import SCENARIOS
+from tests.helpers import SCENARIOS
 
 H = 0.05
 

@@ -7,7 +7,7 @@ import numpy as np
 
 from rodsim.cli import main
 
-from conftest import SCENARIOS
+from tests.helpers import SCENARIOS
 
 SMALL = ["--set", "loading.steps=20", "--set", "loading.feed=0.008", "--quiet"]
 

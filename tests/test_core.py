@@ -6,7 +6,7 @@ import pytest
 
 import rodsim
 
-from conftest import FOUR_PI2, scene
+from tests.helpers import FOUR_PI2, scene
 
 
 def _loading(result):

@@ -6,7 +6,7 @@ import sys
 
 import rodsim
 
-from conftest import ROOT, SCENARIOS
+from tests.helpers import ROOT, SCENARIOS
 
 # wall friction and contact, so the friction history and the contact labels are exercised too
 SETS = ["loading.feed=0.007", "loading.steps=30", "walls.mu=0.2", "rod.segments=101"]

@@ -9,7 +9,7 @@ import rodsim
 from rodsim.theory import elastica_curve
 from rodsim.validation import followed_path_error
 
-from conftest import SCENARIOS
+from tests.helpers import SCENARIOS
 
 H = 0.05
 

@@ -22,7 +22,7 @@ from rodsim.metrics import compute as metrics
 from rodsim.scene import DEFAULT_DT
 from rodsim.theory.branches import asymmetric_curve
 
-from conftest import SCENARIOS
+from tests.helpers import SCENARIOS
 
 H = 0.05
 RTOL, ATOL = 1e-3, 1e-6

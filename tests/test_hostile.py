@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 import rodsim
 from rodsim.scene import SECTIONS
 
-from conftest import ROOT
+from tests.helpers import ROOT
 
 SETTINGS = dict(deadline=None, derandomize=True, database=None, suppress_health_check=[HealthCheck.too_slow])
 SECONDS = 5          # time bound per example

@@ -9,7 +9,7 @@ import time
 
 import pytest
 
-from conftest import ROOT
+from tests.helpers import ROOT
 
 MESSAGE = "rodsim: interrupted; no output written"
 

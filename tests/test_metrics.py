@@ -8,7 +8,7 @@ import pytest
 import rodsim
 from rodsim.metrics import COLUMNS, compute, flatten
 
-from conftest import FOUR_PI2, scene
+from tests.helpers import FOUR_PI2, scene
 
 H = 0.05
 

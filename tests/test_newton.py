@@ -13,7 +13,7 @@ from rodsim.kernels.params import RodParams
 from rodsim.solver import kernel_params
 from rodsim.stability import stability_margin
 
-from conftest import SCENARIOS, scene
+from tests.helpers import SCENARIOS, scene
 
 N = 40
 

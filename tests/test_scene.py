@@ -6,7 +6,7 @@ import pytest
 import rodsim
 from rodsim.scenario import parse_override
 
-from conftest import SCENARIOS, scene
+from tests.helpers import SCENARIOS, scene
 
 
 @pytest.mark.parametrize("key, value, words", [

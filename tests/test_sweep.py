@@ -12,7 +12,7 @@ import pytest
 from rodsim.metrics import COLUMNS
 from rodsim.sweep import load_records, load_sweep, run_sweep
 
-from conftest import ROOT, SCENARIOS
+from tests.helpers import ROOT, SCENARIOS
 
 SMALL = {"rod.segments": 101, "loading.feed": 0.0075, "loading.steps": 20}   # ~0.1 s a point
 

@@ -4,7 +4,7 @@ import pytest
 
 import rodsim
 
-from conftest import SCENARIOS
+from tests.helpers import SCENARIOS
 
 
 def test_guidewire_scenario_is_its_nondimensional_twin():

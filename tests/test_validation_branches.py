@@ -1,6 +1,6 @@
 """The simulator against the elastica branches beyond the symmetric path (rodsim.theory.branches):
 rigid clamp, frictionless walls, h = 0.05, the default scenario's load cycle (5 h^2 in 100 steps
-and back), stability indicator off (tests/conftest.scene).
+and back), stability indicator off (tests/helpers.scene).
 
 (i) Mirror-restricted run (solver.symmetry = "mirror") past the point-to-line transition e_tr
     against the half-span branch (a).
@@ -23,7 +23,7 @@ import rodsim
 from rodsim.theory import elastica_curve
 from rodsim.theory import branches as br
 
-from conftest import scene
+from tests.helpers import scene
 
 H = 0.05
 STEP = 0.05 * H**2  # load step of the default cycle
