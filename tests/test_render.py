@@ -9,7 +9,6 @@ from __future__ import annotations
 import csv
 import json
 import sys
-import time
 from pathlib import Path
 
 import imageio.v2 as imageio_v2
@@ -188,13 +187,19 @@ def test_gif_of_60_frames_is_under_2_MB(tmp_path):
     assert size < 2e6
 
 
-def test_100_frames_render_in_seconds(tmp_path):
-    run = make_run(tmp_path / "run")
-    start = time.perf_counter()
-    render_animation(run, frames=100, progress=False)
-    elapsed = time.perf_counter() - start
-    sizes = {p.name: p.stat().st_size / 1e6 for p in run.glob("animation.*")}
-    print(f"\n100 frames (GIF + MP4): {elapsed:.1f} s; sizes [MB]: {sizes}")
+def test_100_frames_render_one_picture_per_step(tmp_path):
+    """frames=100 on a run of 100 steps: the GIF and the MP4 each hold 100 full-size frames, and each
+    frame shows its own step (Delta_lA differs at every step, so no two consecutive frames are alike)."""
+    run = make_run(tmp_path / "run")            # 50 steps loading, 50 unloading
+    gif, mp4 = render_animation(run, frames=100, progress=False)
+    width, height = animation.SIZE_PX
+    pictures = iio.imread(gif, index=None)
+    assert pictures.shape[:3] == (100, height, width)
+    same = [k for k in range(1, 100) if np.array_equal(pictures[k - 1], pictures[k])]
+    assert not same, f"GIF frames identical to the one before: {same}"
+    with imageio_v2.get_reader(mp4, format="FFMPEG") as reader:
+        assert reader.count_frames() == 100
+        assert reader.get_data(99).shape[:2] == (height, width)
 
 
 def test_interrupted_render_leaves_no_partial_file(tmp_path, monkeypatch):
