@@ -124,24 +124,47 @@ def check_invariants(scene, result):
         assert _coincidence(h) < 5e-3
 
 
-@settings(max_examples=200, **SETTINGS)
-@given(scenes())
-def test_random_scene_converges_or_names_the_step_and_keeps_invariants(scene):
-    result = _run(scene)
-    if result is not None:
+def check_drawn_scenes(strategy, examples, min_completed):
+    """Run ``examples`` scenes drawn from ``strategy``; every run that completes must keep the invariants
+    (check_invariants), every run that stops must name its load step (_run), and at least the share
+    ``min_completed`` of the runs must complete, so that a solver that fails everywhere fails the test."""
+    stopped = []
+    completed = 0
+
+    @settings(max_examples=examples, **SETTINGS)
+    @given(strategy)
+    def run_and_check(scene):
+        nonlocal completed
+        result = _run(scene)
+        if result is None:
+            stopped.append(scene)
+            return
         check_invariants(scene, result)
+        completed += 1
+
+    run_and_check()
+    runs = completed + len(stopped)
+    assert runs >= examples, f"{runs} runs drawn, {examples} asked for"
+    assert completed >= min_completed * runs, (
+        f"{completed} of {runs} runs completed, fewer than {min_completed:.0%}; stopped: "
+        + "; ".join(f"h = {c.channel.h:.4g}, feed = {c.loading.feed / c.channel.h ** 2:.3g} h^2, "
+                    f"{c.loading.steps} steps, mu1 = {c.walls.mu:.3g}, method {c.solver.method}" for c in stopped))
 
 
-@settings(max_examples=60, **SETTINGS)
-@given(scenes(mu1=0.0, preload_=INF, feed_max=NO_JUMP_FEED))
-def test_frictionless_loading_and_unloading_coincide(scene):
-    """mu1 = 0, F1 = inf (B never slips), feed below 2.9 h^2: F_A at equal Delta_lA within 0.5% of its
-    range for any h and mesh (rigid clamp: never a jump; elastic clamp: whenever the run does not jump
-    between branches, see check_invariants). Clamp friction alone opens a loop (model.md: F_A stays at
-    F_Bmax while B protrudes): test_clamp_friction_alone_opens_a_loop."""
-    result = _run(scene)
-    if result is not None:
-        check_invariants(scene, result)
+# The default method (FIRE) stops on a few scenes of these ranges, at coarse load steps past the
+# off-centre jump at 3 h^2 or with strong wall friction (h = 0.078, mu1 = 0.28, 3.5 h^2 in 10 steps: step
+# 12 does not converge, while kinetic damping and FIRE at 20 steps do): up to 5% of the runs may stop.
+@pytest.mark.parametrize("examples", [40, pytest.param(200, marks=pytest.mark.slow)])
+def test_random_scene_converges_or_names_the_step_and_keeps_invariants(examples):
+    check_drawn_scenes(scenes(), examples, min_completed=0.95)
+
+
+def test_frictionless_loading_and_unloading_coincide():
+    """mu1 = 0, F1 = inf (B never slips), feed below 2.9 h^2: every run completes, and F_A at equal
+    Delta_lA is within 0.5% of its range for any h and mesh (rigid clamp: always checked, never a
+    jump; elastic clamp: whenever the run does not jump between branches, see check_invariants). Clamp friction alone opens a loop (model.md: F_A stays at F_Bmax while B
+    protrudes): test_clamp_friction_alone_opens_a_loop."""
+    check_drawn_scenes(scenes(mu1=0.0, preload_=INF, feed_max=NO_JUMP_FEED), 60, min_completed=1.0)
 
 
 def test_clamp_friction_alone_opens_a_loop():
