@@ -96,8 +96,13 @@ def unflagged_deviations(result, ref_FA, ref_jumps=()):
     return silent
 
 
-def assert_not_silent(out, ref_FA, ref_jumps=(), *_):
+def assert_not_silent(out, ref_FA, ref_jumps=(), *_, may_fail=False):
+    """``out`` (a run, or the RelaxationError that solve returned) is not silently wrong: a curve whose
+    every stretch of load steps off the reference starts at a flagged step. A RelaxationError is a
+    report only where the test expects this method may stop on this scene (``may_fail``); anywhere else
+    it fails the test, so a solver that never converges cannot pass."""
     if isinstance(out, rodsim.RelaxationError):
+        assert may_fail, f"the run stopped, no curve to compare: {out}"
         return
     silent = unflagged_deviations(out, ref_FA, ref_jumps)
     assert not silent, f"silently wrong ({out.scene.solver.method}): " + "; ".join(silent)
@@ -116,7 +121,7 @@ def test_pseudo_time_step_far_beyond_the_stable_limit_is_reported(method, fricti
     out = solve(frictionless(**{"solver.method": method, "solver.dt": 64 * DEFAULT_DT.get(method, 1.0)}))
     if method in RELAXATIONS:
         assert isinstance(out, rodsim.RelaxationError) or out.solver_stats["retried_steps"] > 0
-    assert_not_silent(out, *frictionless_ref)
+    assert_not_silent(out, *frictionless_ref, may_fail=method != "fire")
 
 
 # --- penalty stiffness too high for the step --------------------------------------------------------
@@ -146,7 +151,7 @@ def test_fixed_damping_changes_nothing_or_is_reported(method, damping, frictionl
         assert not isinstance(out, rodsim.RelaxationError), str(out)
         plain = rodsim.simulate(frictionless(**{"solver.method": method}))
         np.testing.assert_array_equal(out.history["FA"], plain.history["FA"])
-    assert_not_silent(out, *frictionless_ref)
+    assert_not_silent(out, *frictionless_ref, may_fail=method == "viscous")
 
 
 # --- too sharp a friction regularization ------------------------------------------------------------
@@ -165,7 +170,7 @@ def test_stick_slip_chatter_is_reported(method, friction_refs):
     completes unretried has the reference curve, a positive loop area and the reference's wall friction
     work."""
     out = solve(friction(**{"solver.method": method, "walls.stick_stiffness": 1e9}))
-    assert_not_silent(out, *friction_refs[1e9])
+    assert_not_silent(out, *friction_refs[1e9], may_fail=method == "viscous")
     if not isinstance(out, rodsim.RelaxationError) and not np.any(out.history["retries"] > 0):
         ref, got = metrics(friction_refs[1e9][2]), metrics(out)
         assert got["loop_area"] > 0.0
@@ -176,7 +181,7 @@ def test_stick_slip_chatter_is_reported(method, friction_refs):
 def test_sharp_friction_regularization_is_not_silent(method, friction_refs):
     """walls.stick_stiffness = 1e10 (sharper than the penalty by 1000)."""
     out = solve(friction(**{"solver.method": method, "walls.stick_stiffness": 1e10}))
-    assert_not_silent(out, *friction_refs[1e10])
+    assert_not_silent(out, *friction_refs[1e10], may_fail=method == "viscous")
     if not isinstance(out, rodsim.RelaxationError) and not np.any(out.history["retries"] > 0):
         ref, got = metrics(friction_refs[1e10][2]), metrics(out)
         assert got["loop_area"] > 0.0
