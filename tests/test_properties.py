@@ -146,9 +146,9 @@ def check_drawn_scenes(strategy, examples, min_completed):
     runs = completed + len(stopped)
     assert runs >= examples, f"{runs} runs drawn, {examples} asked for"
     assert completed >= min_completed * runs, (
-        f"{completed} of {runs} runs completed, fewer than {min_completed:.0%}; stopped: "
+        f"{completed} of {runs} runs completed, fewer than {min_completed:.0%}; the first that stopped: "
         + "; ".join(f"h = {c.channel.h:.4g}, feed = {c.loading.feed / c.channel.h ** 2:.3g} h^2, "
-                    f"{c.loading.steps} steps, mu1 = {c.walls.mu:.3g}, method {c.solver.method}" for c in stopped))
+                    f"{c.loading.steps} steps, mu1 = {c.walls.mu:.3g}, method {c.solver.method}" for c in stopped[:5]))
 
 
 # The default method (FIRE) stops on a few scenes of these ranges, at coarse load steps past the
