@@ -14,7 +14,7 @@ from rodsim import ScenarioError, load_scenario, simulate
 from rodsim.metrics import COLUMNS
 from rodsim.sweep import SweepError, load_records, load_sweep, point_key, run_point, run_sweep
 
-from conftest import ROOT, SCENARIOS
+from tests.helpers import ROOT, SCENARIOS
 
 SMALL = {"rod.segments": 101, "loading.feed": 0.0075, "loading.steps": 20}   # ~0.1 s a point
 
