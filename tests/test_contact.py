@@ -13,7 +13,7 @@ import pytest
 import rodsim
 from rodsim.contact import find_regions, pattern_label
 
-from conftest import SCENARIOS
+from tests.helpers import SCENARIOS
 
 H = 0.05
 K = 1e7                # penalty stiffness per node (EI/L^3), the model's default

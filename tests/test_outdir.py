@@ -12,7 +12,7 @@ import pytest
 from rodsim.cli import main
 from rodsim.outdir import MARKER, read_marker, write_marker
 
-from conftest import SCENARIOS
+from tests.helpers import SCENARIOS
 
 SMALL = ["--set", "loading.steps=20", "--set", "loading.feed=0.008", "--quiet"]
 NOTES = b"my notes \x00\xff\n"          # not text rodsim could write back by chance

@@ -272,7 +272,7 @@ def test_a_run_written_from_memory_plots_as_it_reads_back(tmp_path):
     """Result.write draws curves.png from the result in memory; drawn from the run directory it reads
     back (as rodsim.render does for a saved run), the picture is the same, byte for byte."""
     import rodsim
-    from conftest import scene
+    from tests.helpers import scene
 
     result = rodsim.simulate(scene(**{"loading.steps": 15, "loading.feed": 0.008, "clamp.preload": 30.0}))
     out = dataclasses.replace(result, name="written").write(tmp_path / "run")
