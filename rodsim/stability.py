@@ -51,7 +51,7 @@ def tangent_stiffness(q, l, p, xref, tprev):
     force, and the contact heights of the work arrays."""
     n = p.n
     work = work_arrays(n)
-    generalized_forces(q, l, p, xref, tprev, *work, np.empty(n + 1))
+    generalized_forces(q, l, p, xref, tprev, work, np.empty(n + 1))
     x, _, sn, cs, fx, fy, normal, wall, ycon, tfric, slip = work
     K = np.empty((n + 1, n + 1))
     stiffness(q, l, p, normal != 0.0, x, friction_history(p, xref, tprev)[0], sn, cs, fx, fy, wall, ycon, tfric,

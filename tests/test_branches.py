@@ -82,8 +82,8 @@ def _fd_stiffness(q, l, p, xref, tprev, step=1e-7):
 
     def forces(qq):
         work, Q = work_arrays(n), np.empty(n + 1)
-        generalized_forces(qq, l, p, xref, tprev, *work, Q)
-        return Q, work[8]
+        generalized_forces(qq, l, p, xref, tprev, work, Q)
+        return Q, work.ycon
     K = np.empty((n + 1, n + 1))
     for i in range(n + 1):
         dq = np.zeros(n + 1)

@@ -19,7 +19,7 @@ def _energy_and_forces(q, l, p):
     arrays = work_arrays(n)
     Q = np.empty(n + 1)
     zeros = np.zeros(n + 1)
-    e = generalized_forces(q, l, p, zeros, zeros, *arrays, Q)
+    e = generalized_forces(q, l, p, zeros, zeros, arrays, Q)
     return e, Q
 
 
@@ -73,8 +73,8 @@ def _dense_mass(p, l, near, q=None):
 def _contact_heights(q, l, p):
     arrays = work_arrays(p.n)
     zeros = np.zeros(p.n + 1)
-    generalized_forces(q, l, p._replace(h=10.0), zeros, zeros, *arrays, np.empty(p.n + 1))
-    return arrays[8].copy()
+    generalized_forces(q, l, p._replace(h=10.0), zeros, zeros, arrays, np.empty(p.n + 1))
+    return arrays.ycon.copy()
 
 
 @pytest.mark.parametrize("rigid", [True, False])

@@ -21,7 +21,7 @@ N = 40
 def _forces(q, l, p, xref, tprev):
     work = work_arrays(p.n)
     Q = np.empty(p.n + 1)
-    generalized_forces(q, l, p, xref, tprev, *work, Q)
+    generalized_forces(q, l, p, xref, tprev, work, Q)
     return Q, work
 
 
@@ -101,14 +101,14 @@ def test_a_failed_newton_solve_is_retried_and_recorded(monkeypatch):
     """A Newton solve that fails is retried from the last shape, then with FIRE: with every Newton
     solve failing, the curve is FIRE's (to its tolerance: the fallback starts from Newton's linear
     prediction, FIRE's own run from its quadratic one) and every step counts as retried."""
-    import rodsim.solver as solver
-    from rodsim.kernels.newton import NO_DESCENT
+    import rodsim.equilibrium as equilibrium
+    from rodsim.kernels.status import NO_DESCENT
 
     def failing(q, l, rod, rp, xref, tprev):
         return NO_DESCENT, 1, 1.0, 0.0, 0.0, 1
 
     fire = rodsim.simulate(_validation_scene("fire")).history
-    monkeypatch.setattr(solver, "newton", failing)
+    monkeypatch.setattr(equilibrium, "newton", failing)
     r = rodsim.simulate(_validation_scene("newton"))
     assert np.all(r.history["converged"])
     np.testing.assert_allclose(r.history["FA"], fire["FA"], rtol=1e-7)

@@ -161,7 +161,7 @@ def test_clamp_friction_alone_opens_a_loop():
 # at every step, so the equilibrium exists. Comparison below 2.9 h^2 only: past the jump at 3 h^2 the
 # two methods may land on different (stable) off-centre branches.
 FIRE_CASES = [
-    # failed at step 16 (residual ~1e3) before 0cfaeaa's mass/FIRE changes; converge now: regression guards
+    # regression guards: FIRE once stopped at step 16 here (residual ~1e3)
     pytest.param({"loading.feed": 3.36 * 0.05 ** 2, "loading.steps": 20}, id="default-scene-20-steps"),
     pytest.param({"channel.h": 0.02, "loading.feed": 3.36 * 0.02 ** 2, "loading.steps": 20}, id="h0.02-20-steps"),
 
@@ -178,9 +178,10 @@ def test_default_method_converges_where_kinetic_damping_does(changes):
 
 
 def test_fire_converges_with_a_soft_clamp():
-    """FIRE failed here (unloading step 13, residual 3.4e6) until failed relaxations were retried with a
-    smaller pseudo-time step (rodsim.solver.RETRIES). The soft clamp is multistable, so FIRE and kinetic
-    damping may end on different stable branches (README, limits): only convergence is checked."""
+    """A soft clamp at a small clearance, where a first FIRE attempt can diverge on unloading and the
+    retry with a smaller pseudo-time step (rodsim.equilibrium.RETRIES) converges. The soft clamp is
+    multistable, so FIRE and kinetic damping may end on different stable branches (README, limits):
+    only convergence is checked."""
     scene = rodsim.Scene().with_(**{"rod.segments": 101, "channel.h": 0.01, "clamp.alpha": 10.0,
                                     "loading.feed": 1e-4, "loading.steps": 10})
     r = rodsim.simulate(scene)

@@ -14,9 +14,12 @@ correction
 hinge springs alone carry a wave of wavenumber k with the stiffness (4/ds^2) sin^2(k ds/2) = k^2
 (1 - (k ds)^2/12 + ...), the O(ds^2) error of every buckling load and of the free shape's shortening;
 the correction with weight 1/12 adds (k ds)^2/12 k^2 and cancels it, which leaves O(ds^4) in the free
-phases (F_A of the free clamped-clamped elastica to 2.8e-6 at N = 50, against 1.3e-3 without it:
-tests/test_dispersion.py).
+phases (tests/test_dispersion.py).
+
+The nodal work arrays travel as one record, :class:`Work`.
 """
+from typing import NamedTuple
+
 import numpy as np
 
 from .fillet import contact_material, extremum_weight, fillet_offset
@@ -110,23 +113,25 @@ def stick_trial(q, j, n, ds, weight, x, k_stick, xref, tprev):
 
 
 @kernel
-def _stick(q, j, n, ds, weight, nj, x, k_stick, mu, xref, tprev, fx, tfric, slip, Q):
+def _stick(q, j, ds, weight, nj, p, xref, tprev, work, Q):
     """Return mapping of the stick spring at node j on the Coulomb cone ``|T| <= mu nj``; T acts on
     the contact's material point: ``(1 - lam) T`` on node j, ``lam T`` on m, and ``T (u_m - u_j)``
     times dlam on the angles (the point moves along the rod with them)."""
-    trial, u, m, lam, la, lb = stick_trial(q, j, n, ds, weight, x, k_stick, xref, tprev)
-    cap = mu * nj
+    n = p.n
+    x = work.x
+    trial, u, m, lam, la, lb = stick_trial(q, j, n, ds, weight, x, p.k_stick, xref, tprev)
+    cap = p.mu * nj
     if trial > cap:
         t = cap
-        slip[j] = True
+        work.slip[j] = True
     elif trial < -cap:
         t = -cap
-        slip[j] = True
+        work.slip[j] = True
     else:
         t = trial
-    tfric[j] = t
-    fx[j] += (1.0 - lam) * t
-    fx[m] += lam * t
+    work.tfric[j] = t
+    work.fx[j] += (1.0 - lam) * t
+    work.fx[m] += lam * t
     if j < n:
         du = (x[m] - xref[m]) - (x[j] - xref[j])
         Q[j - 1] += t * du * la
@@ -134,7 +139,7 @@ def _stick(q, j, n, ds, weight, nj, x, k_stick, mu, xref, tprev, fx, tfric, slip
 
 
 @kernel
-def walls(q, x, y, n, ds, h, k_wall, k_stick, mu, xref, tprev, fx, fy, normal, wall, ycon, tfric, slip, Q):
+def walls(q, ds, p, xref, tprev, work, Q):
     """Penalty wall contact on the rod's smooth curve, with a return-mapped Coulomb stick spring.
 
     The curve is the chain of fillets (:mod:`~rodsim.kernels.fillet`); its penetration into a wall is
@@ -154,8 +159,12 @@ def walls(q, x, y, n, ds, h, k_wall, k_stick, mu, xref, tprev, fx, fy, normal, w
     load step (``xref``), clipped to ``|T| <= mu N_j`` (return mapping; ``slip_j`` marks a clipped
     contact); ``tfric_j`` is the contact's friction force. The history thus advances with load steps
     only, never with pseudo-time; ``xref, tprev`` None: frictionless (see :func:`friction_history`).
-    Returns the penalty energy.
+    ``p`` RodParams, ``work`` the :class:`Work` record (x, y filled). Returns the penalty energy.
     """
+    n = p.n
+    h = p.h
+    y = work.y
+    ycon = work.ycon
     energy = 0.0
     ycon[0] = y[0]
     for j in range(1, n + 1):
@@ -176,17 +185,17 @@ def walls(q, x, y, n, ds, h, k_wall, k_stick, mu, xref, tprev, fx, fy, normal, w
         if not pen > 0.0:
             continue
         sign = 1.0 if top == side else -1.0       # toward the wall it touches, or a dip
-        nj = sign * weight * k_wall * pen
+        nj = sign * weight * p.k_wall * pen
         f = -side * nj
-        fy[j] += f
+        work.fy[j] += f
         Q[j - 1] += f * ga
         if j < n:
             Q[j] += f * gb
-        normal[j] = nj
-        wall[j] = side
-        energy += 0.5 * sign * weight * k_wall * pen * pen
-        if xref is not None and mu > 0.0 and nj > 0.0:
-            _stick(q, j, n, ds, weight, nj, x, k_stick, mu, xref, tprev, fx, tfric, slip, Q)
+        work.normal[j] = nj
+        work.wall[j] = side
+        energy += 0.5 * sign * weight * p.k_wall * pen * pen
+        if xref is not None and p.mu > 0.0 and nj > 0.0:
+            _stick(q, j, ds, weight, nj, p, xref, tprev, work, Q)
     return energy
 
 
@@ -210,13 +219,27 @@ def nodal_to_generalized(n, ds, sn, cs, fx, fy, Q):
         Q[i] += ds * (cs[i] * cfy - sn[i] * cfx)
 
 
+class Work(NamedTuple):
+    """The nodal work arrays :func:`generalized_forces` fills (size n+1 unless noted)."""
+    x: np.ndarray        # node positions, L
+    y: np.ndarray
+    sn: np.ndarray       # sin, cos of the n segment angles
+    cs: np.ndarray
+    fx: np.ndarray       # nodal forces on the rod, EI/L^2: friction (x) ...
+    fy: np.ndarray       # ... walls at the contact points and the transverse clamp spring (y)
+    normal: np.ndarray   # wall normal force of each node's contact (< 0: a dip's correction), EI/L^2
+    wall: np.ndarray     # int8: the wall a node's contact presses, +1, -1, 0 for none
+    ycon: np.ndarray     # height of each node's contact point (the node's own height elsewhere), L
+    tfric: np.ndarray    # friction force of each contact, EI/L^2
+    slip: np.ndarray     # bool: the contact's friction is at the Coulomb limit
+
+
 @kernel
 def work_arrays(n):
-    """The nodal work arrays generalized_forces fills:
-    ``(x, y, sn, cs, fx, fy, normal, wall, ycon, tfric, slip)``."""
-    return (np.empty(n + 1), np.empty(n + 1), np.empty(n), np.empty(n), np.empty(n + 1), np.empty(n + 1),
-            np.empty(n + 1), np.empty(n + 1, dtype=np.int8), np.empty(n + 1), np.empty(n + 1),
-            np.empty(n + 1, dtype=np.bool_))
+    """A :class:`Work` record for a rod of n segments (uninitialized)."""
+    return Work(np.empty(n + 1), np.empty(n + 1), np.empty(n), np.empty(n), np.empty(n + 1), np.empty(n + 1),
+                np.empty(n + 1), np.empty(n + 1, dtype=np.int8), np.empty(n + 1), np.empty(n + 1),
+                np.empty(n + 1, dtype=np.bool_))
 
 
 def friction_history(p, xref, tprev):
@@ -225,35 +248,34 @@ def friction_history(p, xref, tprev):
     return (xref, tprev) if p.mu > 0.0 else (None, None)
 
 
-def generalized_forces(q, l, p, xref, tprev, x, y, sn, cs, fx, fy, normal, wall, ycon, tfric, slip, Q):
-    """All forces at configuration q and length l; fills the work arrays, returns the elastic energy.
+def generalized_forces(q, l, p, xref, tprev, work, Q):
+    """All forces at configuration q and length l; fills ``work`` (a :class:`Work`) and Q (n+1),
+    returns the elastic energy.
 
     ``p`` is a RodParams, ``xref, tprev`` (size n+1) the friction history (see :func:`walls`). The
     returned energy is bending + clamp springs + wall penalty (friction is not a potential and is
     left out). The Python entry of the kernel :func:`_generalized_forces`.
     """
-    return _generalized_forces(q, l, p, *friction_history(p, xref, tprev), x, y, sn, cs, fx, fy, normal, wall,
-                               ycon, tfric, slip, Q)
+    return _generalized_forces(q, l, p, *friction_history(p, xref, tprev), work, Q)
 
 
 @kernel
-def _generalized_forces(q, l, p, xref, tprev, x, y, sn, cs, fx, fy, normal, wall, ycon, tfric, slip, Q):
+def _generalized_forces(q, l, p, xref, tprev, work, Q):
     """:func:`generalized_forces`, with the friction history as :func:`friction_history` gives it."""
     n = p.n
     ds = l / n
     for j in range(n + 1):
-        fx[j] = 0.0
-        fy[j] = 0.0
-        normal[j] = 0.0
-        wall[j] = 0
-        tfric[j] = 0.0
-        slip[j] = False
+        work.fx[j] = 0.0
+        work.fy[j] = 0.0
+        work.normal[j] = 0.0
+        work.wall[j] = 0
+        work.tfric[j] = 0.0
+        work.slip[j] = False
         Q[j] = 0.0
-    node_positions(q, n, ds, x, y, sn, cs)
-    energy = walls(q, x, y, n, ds, p.h, p.k_wall, p.k_stick, p.mu, xref, tprev, fx, fy, normal, wall, ycon,
-                   tfric, slip, Q)
-    energy += clamp_spring(y, n, p.alpha, p.rigid_y, fy)
-    nodal_to_generalized(n, ds, sn, cs, fx, fy, Q)
+    node_positions(q, n, ds, work.x, work.y, work.sn, work.cs)
+    energy = walls(q, ds, p, xref, tprev, work, Q)
+    energy += clamp_spring(work.y, n, p.alpha, p.rigid_y, work.fy)
+    nodal_to_generalized(n, ds, work.sn, work.cs, work.fx, work.fy, Q)
     energy += bending(q, n, ds, p.rigid_rot, p.dispersion, Q)
     energy += clamp_rotation(q, n, p.beta, p.rigid_rot, Q)
     return energy

@@ -4,6 +4,8 @@ Nodes are spread uniformly over the current length, so the material at a node ch
 load step to the next: material enters at A, so the point now at arc length s was at s - dlA_step
 at the end of the previous step. Its position there is the stick anchor of the wall friction.
 """
+from typing import NamedTuple
+
 import numpy as np
 
 from .fillet import contact_x
@@ -40,25 +42,32 @@ def material_reference(x_old, t_old, theta_b_old, n, l_old, l_new, feed_step, xr
             tprev[j] = (1.0 - w) * t_old[i] + w * t_old[i + 1]
 
 
-def equilibrium_state(q, l, p, xref, tprev):
-    """Nodal state at configuration q: positions, contact and friction arrays, and energies.
+class NodalState(NamedTuple):
+    """The nodal state at a configuration (:func:`equilibrium_state`); arrays of size n+1."""
+    x: np.ndarray        # node positions, L
+    y: np.ndarray
+    normal: np.ndarray   # wall normal force of each node's contact, EI/L^2 (forces.walls)
+    wall: np.ndarray     # the wall each contact presses (+-1, 0)
+    xcon: np.ndarray     # position of each node's contact point, L
+    ycon: np.ndarray
+    tfric: np.ndarray    # friction force of each contact, EI/L^2
+    slip: np.ndarray     # contact at the Coulomb limit
+    fx: np.ndarray       # friction forces as they act on the nodes (forces.stick_trial)
+    fy: np.ndarray       # conservative vertical nodal forces (walls at the contact points, clamp spring)
+    e_bend: float        # bending energy, EI/L
+    e_total: float       # bending + clamp springs + wall penalty, EI/L
 
-    Returns ``(x, y, normal, wall, xcon, ycon, tfric, slip, fx, fy, e_bend, e_total)``: ``xcon, ycon``
-    the position of each node's contact point (see forces.walls), ``tfric`` the friction force of each
-    contact, ``fx`` the friction forces as they act on the nodes (a contact's shared with its neighbour,
-    see forces.stick_trial), ``fy`` the conservative vertical forces (walls, at the contact points;
-    transverse clamp spring), ``e_bend`` the bending energy alone,
-    ``e_total`` bending + clamp springs + wall penalty.
+
+def equilibrium_state(q, l, p, xref, tprev) -> NodalState:
+    """Nodal state at configuration q: positions, contact and friction arrays, and energies.
 
     Plain Python: it runs once per solve, and as a kernel it would compile the whole force
     computation once more.
     """
     n = p.n
-    x, y, sn, cs, fx, fy, normal, wall, ycon, tfric, slip = work_arrays(n)
-    Q = np.empty(n + 1)
-    e_total = generalized_forces(q, l, p, xref, tprev, x, y, sn, cs, fx, fy, normal, wall, ycon, tfric, slip, Q)
-    scratch = np.zeros(n + 1)
-    e_bend = bending(q, n, l / n, p.rigid_rot, p.dispersion, scratch)
+    w = work_arrays(n)
+    e_total = generalized_forces(q, l, p, xref, tprev, w, np.empty(n + 1))
+    e_bend = bending(q, n, l / n, p.rigid_rot, p.dispersion, np.zeros(n + 1))
     xcon = np.empty(n + 1)
-    contact_x(q, x, n, l / n, xcon)
-    return x, y, normal, wall, xcon, ycon, tfric, slip, fx, fy, e_bend, e_total
+    contact_x(q, w.x, n, l / n, xcon)
+    return NodalState(w.x, w.y, w.normal, w.wall, xcon, w.ycon, w.tfric, w.slip, w.fx, w.fy, e_bend, e_total)

@@ -28,10 +28,9 @@ from .fillet import contact_material, extremum_weight, fillet_curvature, fillet_
 from .forces import _generalized_forces, friction_history, hinge, nodal_to_generalized, work_arrays
 from .geometry import constraint_rows
 from .jit import kernel
-from .relax import (CONSTRAINT_FAILED, CONVERGED, DIVERGED, MAX_ITER, _least_squares_residual, _mirror,
-                    _restore, _scale_to_length, _schur)
+from .relax import _least_squares_residual, _mirror, _restore, _scale_to_length, _schur
+from .status import CONSTRAINT_FAILED, CONVERGED, DIVERGED, MAX_ITER, NO_DESCENT
 
-NO_DESCENT = 4
 NEWTON_MAX_ITER = 30     # Newton iterations per solve (the scene's max_iter caps it further)
 STEP_CAP = 10.0          # largest angle change of one Newton step, in units of RelaxParams.max_step
 _ACTIVE_SET_ITERS = 20   # passes of the active-set loop of one Newton step
@@ -381,11 +380,10 @@ def _residual(q, l, p, xref, tprev, work, Q, jac):
     """Generalized forces at q and the equilibrium residual after the best reaction.
 
     Returns ``(2-norm of Q - J^T mu, max-norm / ds, mu_x, mu_y, k)``."""
-    x, y, sn, cs, fx, fy, normal, wall, ycon, tfric, slip = work
     n = p.n
     ds = l / n
-    _generalized_forces(q, l, p, xref, tprev, x, y, sn, cs, fx, fy, normal, wall, ycon, tfric, slip, Q)
-    k = constraint_rows(n, ds, sn, cs, p.rigid_y, jac)
+    _generalized_forces(q, l, p, xref, tprev, work, Q)
+    k = constraint_rows(n, ds, work.sn, work.cs, p.rigid_y, jac)
     res, mu0, mu1 = _least_squares_residual(k, jac, Q, n + 1, n, ds)
     norm = 0.0
     for i in range(n + 1):
