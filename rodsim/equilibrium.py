@@ -25,11 +25,14 @@ from .kernels.params import METHODS, RelaxParams, RodParams
 from .kernels.relax import relax
 from .kernels.status import CONVERGED, FAR_SOLUTION, MESSAGES, Outcome
 
-RETRIES = 2             # a failed solve is tried again this many times ...
-RETRY_DT_FACTOR = 0.25  # ... each time (a relaxation) with the pseudo-time step scaled by this
+RETRIES = 2             # a failed relaxation is tried again this many times ...
+RETRY_DT_FACTOR = 0.25  # ... each time with the pseudo-time step scaled by this
 JUMP_FRACTION = 0.25    # a change of some node's height by more than this fraction of h is a jump
 STRAIGHT_TOL = 1e-9     # l - L below this (L): the rod is straight (inextensible: F indeterminate)
-NEWTON, FIRE = METHODS["newton"], METHODS["fire"]
+NEWTON, FIRE, KINETIC, VISCOUS = METHODS["newton"], METHODS["fire"], METHODS["kinetic"], METHODS["viscous"]
+# the methods tried, in this order, once a method and its retries have failed (a different integrator
+# or a local corrector often converges where one gets stuck)
+FALLBACKS = {FIRE: (NEWTON,), KINETIC: (FIRE, NEWTON), VISCOUS: (FIRE, NEWTON), NEWTON: ()}
 METHOD_NAMES = {v: k for k, v in METHODS.items()}
 
 
@@ -56,6 +59,7 @@ class SolveResult:
     reaction_y: float
     method: str            # the method of the last attempt
     retries: int = 0       # attempts after the first
+    fallback: bool = False  # the last attempt used another method than the one asked for
 
     @property
     def success(self) -> bool:
@@ -110,16 +114,18 @@ def _solve(q, l, rod: RodParams, rp: RelaxParams, xref, tprev) -> Outcome:
 
 
 def _attempts(q, q_plain, rp: RelaxParams):
-    """The (guess, parameters) of a solve and of its RETRIES retries.
+    """The (guess, parameters) of a solve, of its retries and of its fallbacks, in order.
 
-    A failed relaxation is retried from the same guess with a smaller pseudo-time step: the
-    equilibrium does not depend on it, only the transient's stability does. A failed Newton solve
-    (from the prediction ``q``) is retried from the last shape ``q_plain`` itself, then with FIRE
-    from the prediction (FIRE's own first attempt).
+    A failed relaxation is retried RETRIES times from the same guess with a smaller pseudo-time step:
+    the equilibrium does not depend on it, only the transient's stability does; then the methods of
+    FALLBACKS take over from the guess. A failed Newton solve (from the prediction ``q``) is retried
+    from the last shape ``q_plain`` itself, then with FIRE from the prediction (FIRE's own first
+    attempt).
     """
     if rp.method == NEWTON:
         return [(q, rp), (q_plain, rp), (q, rp._replace(method=FIRE))][:RETRIES + 1]
-    return [(q, rp._replace(dt=rp.dt * RETRY_DT_FACTOR ** k)) for k in range(RETRIES + 1)]
+    own = [(q, rp._replace(dt=rp.dt * RETRY_DT_FACTOR ** k)) for k in range(RETRIES + 1)]
+    return own + [(q, rp._replace(method=m)) for m in FALLBACKS[rp.method]]
 
 
 def _solve_with_retries(start, plain, l, rod: RodParams, rp: RelaxParams, xref, tprev):
@@ -138,7 +144,7 @@ def _solve_with_retries(start, plain, l, rod: RodParams, rp: RelaxParams, xref, 
         if status == CONVERGED:
             break
     return q, SolveResult(status, iters, nev, out.residual, out.reaction_x, out.reaction_y,
-                          METHOD_NAMES[attempt.method], retries)
+                          METHOD_NAMES[attempt.method], retries, attempt.method != rp.method)
 
 
 def solve_at(q0, l, dlA, hist: History, rod: RodParams, rp: RelaxParams, q_plain=None) -> Equilibrium:

@@ -43,6 +43,8 @@ MAX_STEP_H = 0.1        # largest angle change per relaxation iteration, in unit
 BLOWUP_ANGLE = 1.5      # rad: an angle beyond this in a channel means the relaxation diverged
 B_FORCE_RTOL = 1e-6     # |F_B - F_Bmax| tolerance of the slip search, relative to max(F_Bmax, 4 pi^2)
 B_MAX_EVALS = 40        # solves allowed in one slip search
+MAX_SUBSTEP_DEPTH = 5   # a load step whose solve fails is halved, recursively, at most this many times
+                        # (its smallest sub-step 1/32 of it)
 SHAPE_KEYS = ("x", "y", "contact_x", "normal_force", "wall", "slipping", "theta_B", "B_slipping")
 
 
@@ -226,17 +228,56 @@ def _load_step(scene: Scene, rod: RodParams, rp: RelaxParams, path: _Path, step:
     return eq, slipping, solves, switched, penetration
 
 
-def _check_converged(eq: Equilibrium, scene: Scene, step: int, dlA: float):
-    """Raise RelaxationError for a failed solve, unless it only reached the iteration limit and the
+def _check_converged(eq: Equilibrium, scene: Scene, step: int, dlA: float, target: float, depth: int):
+    """Raise RelaxationError for a failed solve of load step ``step`` (to feed ``target``; ``dlA`` the
+    feed of its sub-step at halving depth ``depth``), unless it only reached the iteration limit and the
     scene allows unconverged steps."""
     if eq.converged:
         return
     sol = eq.solution
-    message = (f"load step {step} (Delta_lA = {dlA:.6g}): relaxation with method '{scene.solver.method}' "
-               f"{MESSAGES.get(sol.status, 'failed')} after {sol.iterations} iterations "
+    where = f", in its sub-step to Delta_lA = {dlA:.6g} (1/{2 ** depth} of the step)" if depth else ""
+    message = (f"load step {step} (Delta_lA = {target:.6g}){where}: relaxation with method "
+               f"'{scene.solver.method}' {MESSAGES.get(sol.status, 'failed')} after {sol.iterations} iterations "
                f"(residual {sol.residual:.3g}, tolerance {scene.solver.tol:g})")
     if sol.status != MAX_ITER or not scene.solver.allow_unconverged:
         raise RelaxationError(message, step=step, method=scene.solver.method)
+
+
+@dataclass
+class _StepLog:
+    """What the accepted sub-steps (and the failed solves before them) of one load step add up to."""
+    substeps: int = 0
+    depth: int = 0
+    solves: int = 0
+    iterations: int = 0
+    retries: int = 0
+    jump: bool = False
+    fallback: bool = False
+
+
+def _advance(scene: Scene, rod: RodParams, rp: RelaxParams, path: _Path, step: int, target: float, dlA: float,
+             depth: int, log: _StepLog):
+    """Advance the path to feed dlA (the load step's ``target`` or a feed inside it) and accept it. A
+    solve that fails splits the stretch from the path's feed to dlA into two halves (recursively, to
+    MAX_SUBSTEP_DEPTH), each accepted in turn, so the friction history advances through the sub-steps
+    as between load steps; only a failed smallest sub-step raises. Returns (equilibrium, B slipping,
+    penetration, switched) of the last sub-step."""
+    eq, slipping, solves, switched, penetration = _load_step(scene, rod, rp, path, step, dlA)
+    log.solves += solves
+    log.iterations += eq.solution.iterations
+    if not eq.converged and depth < MAX_SUBSTEP_DEPTH:
+        path.iterations += eq.solution.iterations
+        path.evaluations += eq.solution.evaluations
+        _advance(scene, rod, rp, path, step, target, 0.5 * (path.dlA_prev + dlA), depth + 1, log)
+        return _advance(scene, rod, rp, path, step, target, dlA, depth + 1, log)
+    _check_converged(eq, scene, step, dlA, target, depth)
+    log.jump |= _accept(path, eq, slipping, switched, dlA, rod, scene.clamp.FBmax,
+                        NEWTON_PREDICTOR_POINTS if rp.method == NEWTON else PREDICTOR_POINTS)
+    log.substeps += 1
+    log.depth = max(log.depth, depth)
+    log.retries += eq.retries
+    log.fallback |= eq.solution.fallback
+    return eq, slipping, penetration, switched
 
 
 def _accept(path: _Path, eq: Equilibrium, slipping: bool, switched: bool, dlA: float, rod: RodParams,
@@ -271,8 +312,8 @@ def _stability(eq: Equilibrium, scene: Scene, rod: RodParams, switched: bool) ->
 
 
 def _record(path: _Path, eq: Equilibrium, scene: Scene, rod: RodParams, step: int, dlA: float, slipping: bool,
-            penetration: float, solves: int, jump: bool, stability: float):
-    """Append the output row and the shapes of an accepted load step."""
+            penetration: float, log: _StepLog, stability: float):
+    """Append the output row and the shapes of an accepted load step (``log``: its sub-steps)."""
     nodes, n = eq.nodes, rod.n
     regions = find_regions(nodes.xcon, nodes.y, nodes.normal, nodes.wall, nodes.slip, rod.h, rod.mu,
                            scene.contact.line_length, scene.contact.gap_tol)
@@ -281,11 +322,12 @@ def _record(path: _Path, eq: Equilibrium, scene: Scene, rod: RodParams, step: in
         "step": step, "dlA": dlA, "dlB": path.dlB, "FA": eq.FA, "PA": eq.PA, "FB": eq.FB, "PB": eq.PB,
         "pattern": pattern_label(regions), "B_state": "slipping" if slipping else "stuck",
         "max_penetration": penetration,
-        "residual": eq.solution.residual, "iterations": eq.solution.iterations,
-        "converged": eq.converged, "relaxations": solves, "retries": eq.retries,
+        "residual": eq.solution.residual, "iterations": log.iterations,
+        "converged": eq.converged, "relaxations": log.solves, "retries": log.retries,
+        "substeps": log.substeps, "method": eq.solution.method, "fallback": log.fallback,
         "max_strain": float(np.max(np.abs(seg / (eq.l / n) - 1.0))),
         "energy": eq.energy, "work_A": path.work_A, "wall_work": path.wall_work, "clamp_work": path.clamp_work,
-        "asymmetry": float(np.max(np.abs(nodes.y - nodes.y[::-1])) / rod.h), "jump": jump,
+        "asymmetry": float(np.max(np.abs(nodes.y - nodes.y[::-1])) / rod.h), "jump": log.jump,
         "stability": stability,
         "n_regions": len(regions), "regions": ";".join(r.encode() for r in regions),
     })
@@ -303,6 +345,9 @@ def _result(scene: Scene, path: _Path, compile_s: float, solve_s: float) -> Resu
              "iterations_per_step": path.iterations / len(path.rows),
              "unconverged_steps": int(np.sum(~history["converged"])),
              "retried_steps": int(np.sum(history["retries"] > 0)),
+             "substepped_steps": int(np.sum(history["substeps"] > 1)),
+             "substeps": int(np.sum(history["substeps"])),
+             "fallback_steps": int(np.sum(history["fallback"])),
              "max_residual": float(np.max(history["residual"])),
              "max_strain": float(np.max(history["max_strain"])),
              "max_penetration": float(np.max(history["max_penetration"])),
@@ -329,7 +374,6 @@ def simulate(scene: Scene, progress: bool = False, stop=None) -> Result:
     schedule = _schedule(scene)
     n, L = rod.n, rod.L
     path = _Path(History(np.linspace(0.0, L, n + 1), np.zeros(n + 1), 0.0, L, 0.0), np.zeros(n + 1))
-    predictor_points = NEWTON_PREDICTOR_POINTS if rp.method == NEWTON else PREDICTOR_POINTS
     bar = None
     if progress:
         from tqdm import tqdm
@@ -339,12 +383,10 @@ def simulate(scene: Scene, progress: bool = False, stop=None) -> Result:
         for step, dlA in enumerate(schedule, start=1):
             if stop is not None and stop():
                 raise KeyboardInterrupt
-            eq, slipping, solves, switched, penetration = _load_step(scene, rod, rp, path, step, dlA)
-            path.relaxations += solves
-            _check_converged(eq, scene, step, dlA)
-            jump = _accept(path, eq, slipping, switched, dlA, rod, scene.clamp.FBmax, predictor_points)
-            _record(path, eq, scene, rod, step, dlA, slipping, penetration, solves, jump,
-                    _stability(eq, scene, rod, switched))
+            log = _StepLog()
+            eq, slipping, penetration, switched = _advance(scene, rod, rp, path, step, dlA, dlA, 0, log)
+            path.relaxations += log.solves
+            _record(path, eq, scene, rod, step, dlA, slipping, penetration, log, _stability(eq, scene, rod, switched))
             if bar is not None:
                 bar.update(1)
     finally:

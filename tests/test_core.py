@@ -140,7 +140,9 @@ def test_a_failing_relaxation_raises_with_step_and_method():
 
 
 def test_unconverged_steps_can_be_allowed_and_are_flagged():
-    r = rodsim.simulate(scene(**{"solver.max_iter": 30, "solver.allow_unconverged": True,
+    """One iteration per solve: even the smallest sub-steps and the Newton fallback stop unconverged
+    on some steps, which are then kept and flagged."""
+    r = rodsim.simulate(scene(**{"solver.max_iter": 1, "solver.allow_unconverged": True,
                                  "loading.steps": 10, "loading.feed": 0.008}))
     assert r.solver_stats["unconverged_steps"] > 0
     assert not np.all(r.history["converged"])

@@ -13,6 +13,7 @@ kernels.status (CONVERGED, MAX_ITER, DIVERGED, CONSTRAINT_FAILED).
 from typing import NamedTuple
 
 import numpy as np
+from numba import njit
 
 from .forces import _generalized_forces, friction_history, work_arrays
 from .geometry import constraint_rows, end_point
@@ -22,6 +23,10 @@ from .mass import (STICK_RANK, apply_inverse, assemble_banded, diagonal_mass, fa
 from .status import CONSTRAINT_FAILED, CONVERGED, DIVERGED, MAX_ITER, Outcome
 
 FIRE, KINETIC, VISCOUS = 0, 1, 2   # RelaxParams.method (params.METHODS)
+
+# the driver's parts: inlined into _relax when it compiles (as separate kernels they would each add
+# to the cold compile time)
+part = njit(inline="always")
 _CONSTRAINT_TOL = 1e-13   # |x_B - L|, |y_B| after projection, in L
 _NEWTON_ITERS = 30        # projection iterations before CONSTRAINT_FAILED
 _FIRE_DT_FLOOR = 1e-3     # FIRE never shrinks its step below this fraction of dt_max
@@ -197,7 +202,7 @@ class _Metric(NamedTuple):
     s_inv_r: np.ndarray
 
 
-@kernel
+@part
 def _mass_arrays(n):
     m = n + 1
     return _Mass(np.empty(n), np.zeros(m), np.full(m, -1.0), np.empty(m), np.empty(m), np.empty(m), np.empty(m),
@@ -205,12 +210,12 @@ def _mass_arrays(n):
                  np.zeros((STICK_RANK, STICK_RANK)), np.empty(m), np.empty(m))
 
 
-@kernel
+@part
 def _metric_arrays(m):
     return _Metric(np.zeros((2, m)), np.zeros((2, m)), np.zeros((2, 2)), np.zeros((2, m)), np.zeros((2, 2)))
 
 
-@kernel
+@part
 def _update_mass(q, ds, p, r, xref, work, mm):
     """Build the mass at q (banded: refactored every iteration, it follows the shape, O(n); diagonal:
     rebuilt when the contacts near a wall change) and the stick springs of the stuck contacts; returns
@@ -234,14 +239,14 @@ def _update_mass(q, ds, p, r, xref, work, mm):
                          mm.l2, mm.minv, mm.U, mm.W, mm.s, mm.w, mm.u)
 
 
-@kernel
+@part
 def _apply_inverse(n, r, mm, rank, vec, out):
     """out = M^-1 vec, the stick springs included."""
     apply_inverse(n, mm.dh, r.mass, mm.d, mm.l1, mm.l2, mm.minv, vec, out, mm.w, mm.u)
     stick_correction(rank, mm.W, mm.s, vec, out)
 
 
-@kernel
+@part
 def _update_metric(ds, p, r, work, mm, rank, cm, row, a):
     """Fill the constraint metric ``cm`` at the current shape; returns (k, kr, ok): the number of
     constraint rows, of rows of the position correction, and False if a Schur complement is singular.
@@ -271,13 +276,13 @@ def _update_metric(ds, p, r, work, mm, rank, cm, row, a):
     return k, kr, _schur(kr, cm.jac, cm.mjr, m, cm.s_inv_r)
 
 
-@kernel
+@part
 def _kinetic_energy(n, r, mm, rank, k_stick, v):
     """Twice the kinetic energy v^T M v in this iteration's mass, stick springs included."""
     return quadratic_form(n, mm.dh, r.mass, mm.b0, mm.b1, mm.b2, mm.minv, v) + _stick_energy(rank, mm.U, k_stick, v)
 
 
-@kernel
+@part
 def _fire_step(q, v, a, Q, dt, alpha_mix, n_pos, r):
     """FIRE (Bitzek et al., PRL 97, 170201, 2006): mix v toward the force direction while the power
     Q.v is positive, growing dt after fire_nmin such steps; else step half back over the overshoot and
@@ -312,7 +317,7 @@ def _fire_step(q, v, a, Q, dt, alpha_mix, n_pos, r):
     return dt, alpha_mix, n_pos
 
 
-@kernel
+@part
 def _kinetic_step(v, a, dt, n, r, mm, rank, k_stick):
     """Kinetic damping: v += dt a, and restart from rest at a peak of the kinetic energy. Both
     energies are measured in this iteration's mass (it follows the shape and holds the stick springs
@@ -326,7 +331,7 @@ def _kinetic_step(v, a, dt, n, r, mm, rank, k_stick):
             v[i] = 0.0
 
 
-@kernel
+@part
 def _viscous_step(v, a, Q, Q_prev, dt, n, r, mm, rank, k_stick):
     """Viscous damping, semi-implicit: v = ((1 - c dt/2) v + dt a) / (1 + c dt/2), with c = r.damping,
     or (damping 0) c = 2 omega from the Rayleigh quotient of the last step, omega^2 = -v.dQ / (v^T M v
@@ -347,7 +352,7 @@ def _viscous_step(v, a, Q, Q_prev, dt, n, r, mm, rank, k_stick):
         Q_prev[i] = Q[i]
 
 
-@kernel
+@part
 def _move(q, v, q_old, dt, ds, p, r, kr, cm):
     """q += dt v, with the largest angle change capped at r.max_step (a guard against contact
     overshoot), then back onto the constraints; a move that cannot be restored is undone, at rest.
