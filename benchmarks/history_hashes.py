@@ -3,6 +3,8 @@ restructuring of the solver leaves the load path bit-identical.
 
     python benchmarks/history_hashes.py --write hashes.json   # on the reference code
     python benchmarks/history_hashes.py --check hashes.json   # on the changed code: exit 1 on a change
+    python benchmarks/history_hashes.py --check hashes.json --ignore substeps,method,fallback
+                                                              # ... leaving out columns a change added
 
 Each case is a scenario file with optional ``--set`` overrides; its hash is the SHA-256 of every
 history column and shape array, in key order, as raw bytes (strings UTF-8 encoded).
@@ -34,11 +36,11 @@ def cases():
     return out
 
 
-def digest(result) -> str:
-    """SHA-256 over the history columns and shape arrays of a Result, in key order."""
+def digest(result, ignore=()) -> str:
+    """SHA-256 over the history columns and shape arrays of a Result, in key order, but ``ignore``."""
     h = hashlib.sha256()
     for group in (result.history, result.shapes):
-        for key in sorted(group):
+        for key in sorted(set(group) - set(ignore)):
             a = np.asarray(group[key])
             h.update(key.encode())
             h.update("\n".join(map(str, a.ravel())).encode() if a.dtype.kind in "UO"
@@ -46,9 +48,9 @@ def digest(result) -> str:
     return h.hexdigest()
 
 
-def run(label, path, sets) -> str:
+def run(label, path, sets, ignore=()) -> str:
     try:
-        return digest(rodsim.simulate(rodsim.load_scenario(path, sets)))
+        return digest(rodsim.simulate(rodsim.load_scenario(path, sets)), ignore)
     except rodsim.RelaxationError as exc:
         return f"RelaxationError: {exc}"
 
@@ -58,10 +60,12 @@ def main(argv=None) -> int:
     group = ap.add_mutually_exclusive_group(required=True)
     group.add_argument("--write", type=Path, help="write the hashes to this JSON file")
     group.add_argument("--check", type=Path, help="compare with the hashes in this JSON file")
+    ap.add_argument("--ignore", default="", help="comma-separated history columns left out (columns a change adds)")
     args = ap.parse_args(argv)
+    ignore = [c for c in args.ignore.split(",") if c]
     hashes = {}
     for label, path, sets in cases():
-        hashes[label] = run(label, path, sets)
+        hashes[label] = run(label, path, sets, ignore)
         print(f"{hashes[label][:16]}  {label}", flush=True)
     if args.write:
         args.write.write_text(json.dumps(hashes, indent=1) + "\n")

@@ -3,10 +3,8 @@
     python benchmarks/random_scenes.py [--n 40] [--seed 0] [--method all|fire|kinetic|viscous|newton]
                                        [--out benchmarks/results/random_scenes.json]
 
-Scenes are drawn (numpy's default_rng(seed), so the list is reproducible) from the ranges of issue 14,
-item 9: h 0.01-0.15, wall friction mu1 0-0.5, clamp alpha 50..inf and beta 1..inf (log-uniform, or
-rigid), preload F1 20..inf, clamp mu 0.2-1, feed 1.5-12 h^2, 20-160 load steps, load only or a
-load-unload cycle, the stability indicator on or off, on the default scenario's rod (100 segments).
+Scenes are drawn by rodsim.sampling.draw_scenes (reproducible from the seed) from the ranges of
+issue 14, item 9, on the default scenario's rod (100 segments).
 Each scene runs with the method drawn for it, or with the one given (``all``: every method).
 The stdout table and the JSON list every run: outcome, seconds, iterations per step, the worst step's
 iterations, sub-stepped and fallback steps.
@@ -15,7 +13,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import sys
 import time
@@ -24,36 +21,9 @@ from pathlib import Path
 import numpy as np
 
 import rodsim
+from rodsim.sampling import METHODS, draw_scenes
 
 ROOT = Path(__file__).resolve().parent.parent
-METHODS = ("fire", "kinetic", "viscous", "newton")
-
-
-def _log_uniform_or_inf(rng, low, high, p_inf=0.3):
-    return math.inf if rng.random() < p_inf else float(math.exp(rng.uniform(math.log(low), math.log(high))))
-
-
-def draw_scene(rng) -> dict:
-    """One scene's overrides of scenarios/default.toml (dotted keys), drawn from the ranges above."""
-    h = float(rng.uniform(0.01, 0.15))
-    return {
-        "channel.h": h,
-        "walls.mu": float(rng.choice([0.0, rng.uniform(0.0, 0.5)])),
-        "clamp.alpha": _log_uniform_or_inf(rng, 50.0, 1e5),
-        "clamp.beta": _log_uniform_or_inf(rng, 1.0, 1e4),
-        "clamp.preload": _log_uniform_or_inf(rng, 20.0, 2000.0),
-        "clamp.mu": float(rng.uniform(0.2, 1.0)),
-        "loading.feed": float(rng.uniform(1.5, 12.0)) * h * h,
-        "loading.steps": int(rng.integers(20, 161)),
-        "loading.unload": bool(rng.random() < 0.5),
-        "solver.stability": bool(rng.random() < 0.5),
-        "solver.method": str(rng.choice(METHODS)),
-    }
-
-
-def draw_scenes(n: int, seed: int) -> list[dict]:
-    rng = np.random.default_rng(seed)
-    return [draw_scene(rng) for _ in range(n)]
 
 
 def run_scene(changes: dict) -> dict:
@@ -88,7 +58,7 @@ def main(argv=None) -> int:
             case = {**changes, "solver.method": method}
             rec = {"scene": k, "changes": case, **run_scene(case)}
             records.append(rec)
-            desc = " ".join(f"{key.split('.')[1]}={v:.4g}" if isinstance(v, float) else f"{key.split('.')[1]}={v}"
+            desc = " ".join(f"{key}={v:.4g}" if isinstance(v, float) else f"{key}={v}"
                             for key, v in case.items())
             detail = (f"{rec['iterations_per_step']:8.0f} it/step  worst {rec['worst_step_iterations']:6d}  "
                       f"sub {rec['substepped_steps']:3d}  fallback {rec['fallback_steps']:3d}"
