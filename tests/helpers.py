@@ -5,6 +5,8 @@ pyproject.toml); tests/conftest.py holds only fixtures.
 """
 from pathlib import Path
 
+import pytest
+
 import rodsim
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -17,3 +19,9 @@ def scene(**changes):
     indicator (on in the default scenario, and costly) is off unless asked for."""
     base = rodsim.load_scenario(SCENARIOS / "default.toml")
     return base.with_(**{"solver.stability": False, **changes})
+
+
+def with_slow(values, *slow):
+    """The values of a one-name pytest parametrization, those in ``slow`` marked ``slow`` (run under
+    ``-m slow`` only, while the other values keep the same check in the default run)."""
+    return [pytest.param(v, marks=pytest.mark.slow) if v in slow else v for v in values]

@@ -4,6 +4,8 @@ import os
 import subprocess
 import sys
 
+import pytest
+
 import rodsim
 
 from tests.helpers import ROOT, SCENARIOS
@@ -33,6 +35,7 @@ def _cli_run(out, cache_dir=None):
     return (out / "history.csv").read_bytes()
 
 
+@pytest.mark.slow
 def test_subprocesses_and_cold_or_warm_cache_are_identical(tmp_path):
     cache = tmp_path / "numba-cache"
     cache.mkdir()

@@ -22,7 +22,7 @@ from rodsim.metrics import compute as metrics
 from rodsim.scene import DEFAULT_DT
 from rodsim.theory.branches import asymmetric_curve
 
-from tests.helpers import SCENARIOS
+from tests.helpers import SCENARIOS, with_slow
 
 H = 0.05
 RTOL, ATOL = 1e-3, 1e-6
@@ -114,7 +114,7 @@ def frictionless_ref():
 
 
 # --- pseudo-time step far beyond the stable limit -------------------------------------------------
-@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("method", with_slow(METHODS, "newton"))
 def test_pseudo_time_step_far_beyond_the_stable_limit_is_reported(method, frictionless_ref):
     """64 x the default step: a relaxation retries the step with 4x and 16x smaller steps (flagged
     ``retries``) or stops with a RelaxationError; it never returns another curve."""
@@ -162,7 +162,7 @@ def friction_refs():
     return {k: reference(friction(**{"walls.stick_stiffness": k}), tol=1e-8, residual_cap=5e-8) for k in (1e9, 1e10)}
 
 
-@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("method", with_slow(METHODS, "newton"))
 def test_stick_slip_chatter_is_reported(method, friction_refs):
     """mu1 = 0.2 with walls.stick_stiffness = 1e9: chatter between stick and slip at the turn-around is
     a RelaxationError naming the step, or steps retried (kinetic damping: 6 of 56, the reference's curve;
@@ -177,7 +177,7 @@ def test_stick_slip_chatter_is_reported(method, friction_refs):
         assert got["wall_work"] == pytest.approx(ref["wall_work"], rel=1e-2)
 
 
-@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("method", with_slow(METHODS, "kinetic", "viscous"))
 def test_sharp_friction_regularization_is_not_silent(method, friction_refs):
     """walls.stick_stiffness = 1e10 (sharper than the penalty by 1000)."""
     out = solve(friction(**{"solver.method": method, "walls.stick_stiffness": 1e10}))

@@ -159,12 +159,13 @@ def test_random_scene_converges_or_names_the_step_and_keeps_invariants(examples)
     check_drawn_scenes(scenes(), examples, min_completed=0.95)
 
 
-def test_frictionless_loading_and_unloading_coincide():
+@pytest.mark.parametrize("examples", [20, pytest.param(60, marks=pytest.mark.slow)])
+def test_frictionless_loading_and_unloading_coincide(examples):
     """mu1 = 0, F1 = inf (B never slips), feed below 2.9 h^2: every run completes, and F_A at equal
     Delta_lA is within 0.5% of its range for any h and mesh (rigid clamp: always checked, never a
     jump; elastic clamp: whenever the run does not jump between branches, see check_invariants). Clamp friction alone opens a loop (model.md: F_A stays at F_Bmax while B
     protrudes): test_clamp_friction_alone_opens_a_loop."""
-    check_drawn_scenes(scenes(mu1=0.0, preload_=INF, feed_max=NO_JUMP_FEED), 60, min_completed=1.0)
+    check_drawn_scenes(scenes(mu1=0.0, preload_=INF, feed_max=NO_JUMP_FEED), examples, min_completed=1.0)
 
 
 def test_clamp_friction_alone_opens_a_loop():

@@ -187,6 +187,7 @@ def test_gif_of_60_frames_is_under_2_MB(tmp_path):
     assert size < 2e6
 
 
+@pytest.mark.slow
 def test_100_frames_render_one_picture_per_step(tmp_path):
     """frames=100 on a run of 100 steps: the GIF and the MP4 each hold 100 full-size frames, and each
     frame shows its own step (Delta_lA differs at every step, so no two consecutive frames are alike)."""

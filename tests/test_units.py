@@ -7,6 +7,7 @@ import rodsim
 from tests.helpers import SCENARIOS
 
 
+@pytest.mark.slow
 def test_guidewire_scenario_is_its_nondimensional_twin():
     phys = rodsim.load_scenario(SCENARIOS / "coronary_guidewire.toml",
                                 ["loading.steps=15", "solver.stability=false"])

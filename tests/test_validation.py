@@ -47,7 +47,7 @@ def test_rigid_clamp_curve_and_first_contact(h):
     assert abs(f_c / t_th["FA"] - 1.0) < 0.01
 
 
-@pytest.mark.parametrize("alpha, beta", [(500.0, 20.0), (200.0, 50.0), (np.inf, 5.0)])
+@pytest.mark.parametrize("alpha, beta", [pytest.param(500.0, 20.0, marks=pytest.mark.slow), (200.0, 50.0), (np.inf, 5.0)])
 def test_elastic_clamp_buckling_load_and_curve(alpha, beta):
     """Elastic clamp: the buckling load (linear characteristic equation) and F_A through first contact
     and along the off-centre point contact."""

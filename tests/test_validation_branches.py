@@ -167,7 +167,7 @@ def _check(n):
     return m
 
 
-@pytest.mark.parametrize("n", [100, 200])
+@pytest.mark.parametrize("n", [100, pytest.param(200, marks=pytest.mark.slow)])
 def test_branches_followed(n):
     _check(n)
 

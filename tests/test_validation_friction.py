@@ -40,7 +40,7 @@ def _sim_switch(r):
     return 0.5 * (d[j] + d[j + 1])
 
 
-@pytest.mark.parametrize("mu", [0.1, 0.2])
+@pytest.mark.parametrize("mu", [0.1, pytest.param(0.2, marks=pytest.mark.slow)])
 def test_friction_branches_and_stick_slip_switch(mu):
     r = _sim(mu, 56)
     d = np.asarray(r.history["dlA"])

@@ -76,6 +76,7 @@ def test_departure_from_linear_theory_at_h_01():
     assert all(-0.15 < v < -0.03 for v in rel.values())
 
 
+@pytest.mark.slow
 def test_elastic_clamp_first_contact_tends_to_linear():
     """First contact and the end of point contact (for this clamp the clamped end reaches the far
     wall, 'penetration', just before the contact curvature vanishes: 7.166 h^2 against 7.199 h^2

@@ -164,7 +164,7 @@ def test_unconverged_state_is_rejected(monkeypatch):
 
 
 # ----------------------------------------------------------------------------- defect 2
-@pytest.mark.parametrize("ab", [(100.0, 100.0), (50.0, 1000.0)])
+@pytest.mark.parametrize("ab", [(100.0, 100.0), pytest.param((50.0, 1000.0), marks=pytest.mark.slow)])
 def test_point_contact_ends_where_the_clamped_end_reaches_the_far_wall(ab):
     """These clamps let B sway until it reaches y = -h (a second contact) while the contact curvature
     is still far from 0: there is no point -> line (reported before anyway, from a guess far off the
@@ -180,7 +180,7 @@ def test_point_contact_ends_where_the_clamped_end_reaches_the_far_wall(ab):
     assert c.pattern[0] == "rolling_sliding_point" and c.pattern[1] == "not_computed"
 
 
-@pytest.mark.parametrize("ab, event", [((2000.0, 2000.0), "point_to_line"), ((1e4, 100.0), "point_to_line")])
+@pytest.mark.parametrize("ab, event", [pytest.param((2000.0, 2000.0), "point_to_line", marks=pytest.mark.slow), ((1e4, 100.0), "point_to_line")])
 def test_point_to_line_against_direct_shooting(ab, event):
     """Stiff clamps: point -> line (kappa_A = 0). The point-contact system at fixed l is singular
     there (theta(s_c) = 0 no longer fixes s_c), so kappa_A near the event is only known to
@@ -193,8 +193,8 @@ def test_point_to_line_against_direct_shooting(ab, event):
 
 
 @pytest.mark.parametrize("ab, mu, sticks, event", [((1e4, 100.0), 0.2, False, "point_to_line"),
-                                                  ((100.0, 100.0), 0.2, False, "penetration"),
-                                                  ((1e4, 100.0), 5.0, True, "point_to_line")])
+                                                  pytest.param((100.0, 100.0), 0.2, False, "penetration", marks=pytest.mark.slow),
+                                                  pytest.param((1e4, 100.0), 5.0, True, "point_to_line", marks=pytest.mark.slow)])
 def test_end_of_point_contact_with_wall_friction(ab, mu, sticks, event):
     """Wall friction. mu1 = 0.2, below the stick ratio (2.97 and 9.68): the contact slides toward B
     from first contact (f = mu N). mu1 = 5 above it: the contact sticks from first contact on (the
@@ -213,7 +213,8 @@ def test_end_of_point_contact_with_wall_friction(ab, mu, sticks, event):
     assert np.all(d[done] < t["dlA"]) and np.all(d[~done] > t["dlA"])
 
 
-@pytest.mark.parametrize("h, ab", [(0.05, (1e4, 100.0)), (0.05, (2000.0, 2000.0)), (0.03, (2000.0, 2000.0))])
+@pytest.mark.parametrize("h, ab", [(0.05, (1e4, 100.0)), pytest.param(0.05, (2000.0, 2000.0), marks=pytest.mark.slow),
+                                   pytest.param(0.03, (2000.0, 2000.0), marks=pytest.mark.slow)])
 def test_stick_ratio_at_first_contact(h, ab):
     """|f|/N of the sticking contact as it forms (came out negative or wrong from the same stalled
     Newton as defect 1: -11.3 at h = 0.03, 8.31 instead of 5.08 at h = 0.05 for (2000, 2000)).
@@ -238,6 +239,7 @@ def test_stick_ratio_at_first_contact(h, ab):
         assert c.transition("first_contact")["to"] == onset
 
 
+@pytest.mark.slow
 def test_linear_theory_reports_the_earliest_end_of_point_contact():
     """Linear theory, alpha = 500, beta = 20: B reaches the far wall (7.166 h^2) just before the
     contact curvature vanishes (7.199 h^2); both checks failed within one scan step and the first in

@@ -124,7 +124,7 @@ def _work_residual(c, FBmax):
 
 
 @pytest.mark.parametrize("ab, FBmax, top", [((np.inf, np.inf), np.inf, 2.8), ((np.inf, np.inf), FBMAX, 3.0),
-                                            ((1000.0, 10.0), 60.0, 2.8)])
+                                            pytest.param((1000.0, 10.0), 60.0, 2.8, marks=pytest.mark.slow)])
 def test_work_at_A_is_stored_energy_plus_friction_dissipation(ab, FBmax, top):
     """From a free state (2 h^2) up to `top` and back: the residual of the work identity at every
     node falls with the step like a second-order quadrature (the events, located exactly, are

@@ -54,7 +54,7 @@ def test_rigid_transitions_scale_with_h2(h):
     assert t["secondary_buckling"]["FA"] == pytest.approx(36 * PI**2)
 
 
-@pytest.mark.parametrize("ab", [(np.inf, np.inf), (500.0, 20.0)])
+@pytest.mark.parametrize("ab", [(np.inf, np.inf), pytest.param((500.0, 20.0), marks=pytest.mark.slow)])
 def test_energy_identity_F_is_dU_ddlA(ab):
     """dU/d(dlA) = F at points in each pattern (central differences, U includes clamp springs)."""
     h = 0.05
@@ -73,6 +73,7 @@ def test_rigid_curve_monotone():
     assert np.all(np.diff(c.FA) >= -1e-9)
 
 
+@pytest.mark.slow
 def test_elastic_clamp_first_contact_at_buckling_load_and_rigid_limit():
     h = 0.05
     for ab in [(500.0, 20.0), (np.inf, 5.0), (1e4, 1e2)]:
