@@ -1,12 +1,14 @@
 """``solver.accuracy``: the segment count and tolerance for a requested relative error in F_A.
 
 A scene with ``[solver] accuracy = e`` (0 < e < 1; 0, the default, turns it off) is resolved by
-:func:`resolve`: it sets ``rod.segments`` and ``solver.tol`` (replacing the values the scene gives),
-and ``contact.line_length`` where the segment count needs it (at least 1.5 segments, the rule of
-:class:`~rodsim.scene.Scene`), to the cheapest resolution the error model says meets ``e``: the
+:func:`resolve`: it sets ``rod.segments`` and ``solver.tol`` (replacing the values the scene gives)
+to the cheapest resolution the error model says meets ``e`` (the pattern classifier's line length
+follows the segment count, :attr:`~rodsim.scene.Scene.line_length`): the
 fewest segments (odd: the segment counts the model was fitted on) and the loosest tolerance
 (at most MAX_TOL) whose own error stays within TOL_SHARE of ``e``. ``rodsim.load_scenario`` and
-``rodsim.simulate`` apply it, so a run's ``summary.json`` holds the resolved values
+``rodsim.simulate`` apply it (and so every route from a scenario table to a scene,
+:func:`rodsim.scenario.scene_from_table`: ``rodsim run``, ``rodsim sweep``), so a run's
+``summary.json`` holds the resolved values
 (``scenario.rod.segments``, ``scenario.solver.tol``, ``scene.segments``) next to the request
 (``scenario.solver.accuracy``). Resolving a resolved scene returns it unchanged.
 
@@ -18,25 +20,21 @@ max over the load steps of |F_A / F_A,elastica - 1| <= e, F_A,elastica being the
 * frictionless walls (``walls.mu = 0``) and a clamp B that does not slip;
 * Delta_lA from 0 through free buckling, first contact and point contact, up to 2.8 h^2; the end of
   point contact (~3 h^2) and beyond is not covered: there the symmetric path bifurcates and the
-  simulator leaves it for an off-centre contact, not the elastica's line contact (README: branches);
+  simulator leaves it for an off-centre contact, not the elastica's line contact (docs/branches.md);
 * a rigid clamp (alpha = beta = inf), mirror-symmetric (``solver.symmetry = "mirror"``) or free run:
   fitted at h = 0.01, 0.02, 0.05, 0.1, 0.2 and N = 17..801;
 * an elastic clamp with alpha >= 200 and beta >= 5: fitted on (alpha, beta) = (500, 20), (200, 50),
   (inf, 5), (1000, 10), (200, 5), (1e4, 1e3), (200, inf) at h = 0.05 and on (inf, 5), (200, 5) at
-  h = 0.01, 0.02, 0.1, 0.2, N = 51..801. The model is the worst of these clamps, (inf, 5). Its error
-  falls as N^-2, as the rigid clamp's: the contact acts at the extremum of the rod's fillet curve and
-  moves continuously along the rod (rodsim/kernels/forces.py: walls), so F_A is smooth along the
-  curve (the former node contact rolled from node to node, F_A carried a sawtooth and the error fell
-  only as N^-1.2). (inf, 5) comes out 1.1x the rigid clamp's error, so an accuracy takes about 5% more
-  segments than with a rigid clamp; the other clamps' discretization errors are 1.4-10x smaller;
-* any ``walls.stiffness`` (F_A is linear in 1/k, checked for 1e6 <= k <= 1e7: the error is at most its
-  part at rigid walls plus D/k) and any tolerance (its error C_TOL tol / h, fitted for
-  1e-7 <= tol <= 1e-3).
+  h = 0.01, 0.02, 0.1, 0.2, N = 51..801. The model is the worst of these clamps. Its error falls as
+  N^-2, as the rigid clamp's: the contact acts at the extremum of the rod's fillet curve and moves
+  continuously along the rod (rodsim/kernels/forces.py: walls), so F_A is smooth along the curve;
+* any ``walls.stiffness`` (F_A is linear in 1/k: the error is at most its part at rigid walls plus
+  D/k) and any tolerance (its error C_TOL tol / h, fitted for 1e-7 <= tol <= 1e-3).
 
 Not covered (the same resolution is applied, but nothing is promised; the error there may behave
 differently): wall friction (mu1 > 0: friction history, stick-slip), line contact, secondary
 buckling and jumps, a slipping clamp B (protrusion), softer elastic clamps (several equilibria,
-README: limits), h < 0.01 (extrapolated with the constants of h = 0.01).
+docs/validation.md: tested ranges), h < 0.01 (extrapolated with the constants of h = 0.01).
 
 Error model (benchmarks/accuracy_model.py, data and fit in benchmarks/results/accuracy_model.json)
 ---------------------------------------------------------------------------------------------------
@@ -45,42 +43,30 @@ Error model (benchmarks/accuracy_model.py, data and fit in benchmarks/results/ac
 with N = rod.segments and (C(h), p) for the scene's :func:`regime`:
 
 * ``rigid_free``: rigid clamp fed no further than FREE_MARGIN x the elastica's first contact (free
-  buckling only, no wall penalty): p = 3.66 (least squares over N = 51..801; 3.1-4.0 per h: the
-  bending energy's dispersion correction, on by default, makes the free phases fourth order; the
-  error flattens near 1e-9 from N = 401 on, which lowers the fit at large h), C = 6.5..28;
+  buckling only, no wall penalty): the bending energy's dispersion correction, on by default, makes
+  the free phases fourth order, so p is close to 4;
 * ``rigid_contact``: rigid clamp through point contact. The error peaks just after first contact,
   where F_A(Delta_lA) is steep. Its discretization part (F_A extrapolated to rigid walls, 1/k = 0,
-  from runs at two wall stiffnesses) falls as N^-2 (least squares 2.004 over N = 51..801), C =
-  49..56, hardly less than without the dispersion correction (53..58): the error there comes with
-  the contact, not from the bending's dispersion (the free phase is fourth order with it).
-  The penalty part, 3.2e-4..4.2e-4 at the default stiffness, does not fall with N and peaks later
-  in point contact, not where the discretization part does, so the model (their sum) is 1.03-1.63x
-  the measured error (the most where the two are of one size, N ~ 401). It is twice the former node
-  contact's: the mirror-symmetric contact is one fillet extremum (the level middle segment, two nodes
-  of weight 1/2), one spring, where it was two touching nodes (penetration 4.9e-5 h against 2.4e-5
-  h). (The order of the README's convergence table mixes the N^-2 part with the N-independent
-  penalty part, on a grid that misses the peak.)
-* ``elastic``: any finite alpha or beta: p = 2.01 (least squares 2.005 over N = 51..801), C =
-  61..68. Its penalty part is the rigid clamp's D, the largest of any clamp (an elastic clamp's D is
-  0.02-0.84 of it, growing toward it as the clamp stiffens), so where the penalty part dominates
-  (N >= 401) the model is up to 2.1x the worst measured clamp's error.
+  from runs at two wall stiffnesses) falls as N^-2: the error there comes with the contact, not from
+  the bending's dispersion. The penalty part D/k does not fall with N and peaks later in point
+  contact than the discretization part, so their sum bounds the measured error from above. The
+  mirror-symmetric contact is one fillet extremum (the level middle segment), one penalty spring;
+* ``elastic``: any finite alpha or beta: p close to 2. Its penalty part is the rigid clamp's D, the
+  largest of any clamp (an elastic clamp's D grows toward it as the clamp stiffens).
 
 C(h) is the upper envelope of the measured discretization errors times N^p, per fitted h, corrected
-for peaks between load steps (measured on 0.001 h^2 grids: factors 1.00..1.13 rigid, the largest at
-N = 17, up to 1.03 elastic); between fitted h the larger neighbour is used. D(h) is the largest
-measured over N and clamps (it grows with N by 5% from N = 17 to 51, then falls by 0.3% to 801).
-SAFETY = 1.5 covers interpolation in h and N and clamps between the fitted ones; on held-out scenes
-(h = 0.03, 0.07, 0.15 rigid; three other elastic clamps) the measured error was 0.39-0.58 of the
-request (rigid) and 0.05-0.65 (elastic). The wall penalty sets the finest reachable accuracy:
-about 7e-4 at the default walls.stiffness 1e7 (5.5e-4 at h = 0.2; :func:`smallest_accuracy`), twice
-the node contact's 3.5e-4.
+for peaks between load steps (measured on finer load-step grids); between fitted h the larger
+neighbour is used. D(h) is the largest over N and clamps. SAFETY covers interpolation in h and N and
+clamps between the fitted ones. The model's ratio to the measured error, and its check on held-out
+scenes, are in benchmarks/results/accuracy_model.json (tabulated in docs/performance.md). The wall
+penalty sets the finest reachable accuracy (:func:`smallest_accuracy`).
 """
 from __future__ import annotations
 
 import math
 
 from .errors import ScenarioError
-from .scene import MAX_SEGMENTS, MIN_SEGMENTS, MAX_TOL, Contact, Scene
+from .scene import MAX_SEGMENTS, MIN_SEGMENTS, MAX_TOL, Scene, line_length_for
 
 # ---- fitted by benchmarks/accuracy_model.py (python benchmarks/accuracy_model.py); its data and
 # ---- fit: benchmarks/results/accuracy_model.json. Constants rounded up from the fit, p to 2 decimals.
@@ -184,7 +170,7 @@ def smallest_accuracy(scene: Scene) -> float:
 
 def plan(scene: Scene) -> dict:
     """The resolution for ``scene.solver.accuracy`` without building the scene: ``segments``, ``tol``,
-    ``line_length``, ``regime`` and the model's ``predicted`` error. Raises ScenarioError if the
+    ``line_length`` (the classifier's, at those segments), ``regime`` and the model's ``predicted`` error. Raises ScenarioError if the
     accuracy is out of reach (wall penalty, MAX_SEGMENTS)."""
     e, h, k = scene.solver.accuracy, scene.channel.h, scene.walls.stiffness
     if e <= 0.0:
@@ -205,18 +191,16 @@ def plan(scene: Scene) -> dict:
         raise ScenarioError(
             f"solver.accuracy={e:g} needs rod.segments={n} at channel.h={h:g} ({name.replace('_', ' ')} model), "
             f"more than the maximum {MAX_SEGMENTS}; ask for solver.accuracy >= {smallest_accuracy(scene):.2g}")
-    line_length = Contact.for_segments(n, scene.contact.line_length).line_length
-    return {"segments": n, "tol": tol, "line_length": line_length, "regime": name,
+    return {"segments": n, "tol": tol, "line_length": line_length_for(n, scene.contact.line_length), "regime": name,
             "predicted": predicted_error(scene, segments=n, tol=tol)}
 
 
 def resolve(scene: Scene) -> Scene:
-    """``scene`` with the segment count, tolerance (and contact.line_length if needed) that meet
-    ``solver.accuracy`` (the same scene when it is 0). Idempotent."""
+    """``scene`` with the segment count and tolerance that meet ``solver.accuracy`` (the same scene
+    when it is 0). Idempotent."""
     if scene.solver.accuracy == 0.0:
         return scene
     r = plan(scene)
-    if (scene.rod.segments, scene.solver.tol, scene.contact.line_length) == (r["segments"], r["tol"], r["line_length"]):
+    if (scene.rod.segments, scene.solver.tol) == (r["segments"], r["tol"]):
         return scene
-    return scene.with_(**{"rod.segments": r["segments"], "solver.tol": r["tol"],
-                          "contact.line_length": r["line_length"]})
+    return scene.with_(**{"rod.segments": r["segments"], "solver.tol": r["tol"]})

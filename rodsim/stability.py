@@ -62,7 +62,7 @@ def tangent_stiffness(q, l, p, xref, tprev):
     force, and the contact heights of the work arrays."""
     n = p.n
     work = work_arrays(n)
-    generalized_forces(q, l, p, xref, tprev, *work, np.empty(n + 1))
+    generalized_forces(q, l, p, xref, tprev, work, np.empty(n + 1))
     x, _, sn, cs, fx, fy, normal, wall, ycon, tfric, slip = work
     return stiffness(q, l, p, xref, tprev, work), ycon
 

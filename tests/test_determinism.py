@@ -4,9 +4,11 @@ import os
 import subprocess
 import sys
 
+import pytest
+
 import rodsim
 
-from conftest import ROOT, SCENARIOS
+from tests.helpers import ROOT, SCENARIOS
 
 # wall friction and contact, so the friction history and the contact labels are exercised too
 SETS = ["loading.feed=0.007", "loading.steps=30", "walls.mu=0.2", "rod.segments=101"]
@@ -33,6 +35,7 @@ def _cli_run(out, cache_dir=None):
     return (out / "history.csv").read_bytes()
 
 
+@pytest.mark.slow
 def test_subprocesses_and_cold_or_warm_cache_are_identical(tmp_path):
     cache = tmp_path / "numba-cache"
     cache.mkdir()

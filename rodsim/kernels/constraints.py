@@ -41,6 +41,21 @@ def schur(k, jac, mj, m, s_inv):
 
 
 @kernel
+def project_out(k, jac, mj, s_inv, m, vec):
+    """vec -= M^-1 J^T (J M^-1 J^T)^-1 J vec: the M-orthogonal projection on the tangent space."""
+    j0 = 0.0
+    j1 = 0.0
+    for i in range(m):
+        j0 += jac[0, i] * vec[i]
+        if k == 2:
+            j1 += jac[1, i] * vec[i]
+    nu0 = s_inv[0, 0] * j0 + s_inv[0, 1] * j1
+    nu1 = s_inv[1, 0] * j0 + s_inv[1, 1] * j1
+    for i in range(m):
+        vec[i] -= mj[0, i] * nu0 + mj[1, i] * nu1
+
+
+@kernel
 def restore(q, n, ds, L, k, mj, s_inv):
     """Pull q back onto x_B = L (and y_B = 0): simplified Newton along M^-1 J^T; True on success."""
     for _ in range(RESTORE_ITERS):

@@ -32,11 +32,10 @@ from .fillet import contact_material, extremum_weight, fillet_offset
 from .forces import _generalized_forces, friction_history, nodal_to_generalized, work_arrays
 from .geometry import constraint_rows
 from .jit import kernel
-from .relax import CONSTRAINT_FAILED, CONVERGED, DIVERGED, MAX_ITER
+from .status import CONSTRAINT_FAILED, CONVERGED, DIVERGED, MAX_ITER, NO_DESCENT
 from .stiffness import (WA, WZ, contact_sides, dense_diagonal, dense_stiffness, heights_ok, height_band,
                         structured_stiffness, to_angles, to_heights)
 
-NO_DESCENT = 4
 NEWTON_MAX_ITER = 30     # Newton iterations per solve (the scene's max_iter caps it further)
 STEP_CAP = 10.0          # largest angle change of one Newton step, in units of RelaxParams.max_step
 _ACTIVE_SET_ITERS = 20   # passes of the active-set loop of one Newton step
@@ -283,11 +282,10 @@ def _residual(q, l, p, xref, tprev, work, Q, jac):
     """Generalized forces at q and the equilibrium residual after the best reaction.
 
     Returns ``(2-norm of Q - J^T mu, max-norm / ds, mu_x, mu_y, k)``."""
-    x, y, sn, cs, fx, fy, normal, wall, ycon, tfric, slip = work
     n = p.n
     ds = l / n
-    _generalized_forces(q, l, p, xref, tprev, x, y, sn, cs, fx, fy, normal, wall, ycon, tfric, slip, Q)
-    k = constraint_rows(n, ds, sn, cs, p.rigid_y, jac)
+    _generalized_forces(q, l, p, xref, tprev, work, Q)
+    k = constraint_rows(n, ds, work.sn, work.cs, p.rigid_y, jac)
     res, mu0, mu1 = least_squares_residual(k, jac, Q, n + 1, n, ds)
     norm = 0.0
     for i in range(n + 1):

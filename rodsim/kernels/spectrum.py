@@ -41,7 +41,7 @@ def _pencil(q, l, p, xref, tprev, mu_x, mu_y):
     ds = l / n
     work = work_arrays(n)
     x, y, sn, cs, fx, fy, normal, wall, ycon, tfric, slip = work
-    _generalized_forces(q, l, p, xref, tprev, x, y, sn, cs, fx, fy, normal, wall, ycon, tfric, slip, np.empty(n + 1))
+    _generalized_forces(q, l, p, xref, tprev, work, np.empty(n + 1))
     Mz = np.zeros((n + 1, 3))
     Jz = np.zeros((2 if p.rigid_y else 1, n + 1))
     if not heights_ok(n, cs):
