@@ -13,7 +13,7 @@ import pytest
 import rodsim
 from rodsim.sampling import METHODS, draw_scenes
 
-from conftest import SCENARIOS
+from tests.helpers import SCENARIOS
 
 SEED = 0
 SCENES_QUICK, STEPS_QUICK = 2, 30

@@ -15,7 +15,7 @@ import pytest
 import rodsim
 from rodsim.accuracy import predicted_error
 
-from conftest import SCENARIOS
+from tests.helpers import SCENARIOS
 
 GRID_H = (0.02, 0.03, 0.04, 0.05)
 GRID_MU = (0.0, 0.1, 0.2)
