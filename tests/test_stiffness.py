@@ -11,7 +11,7 @@ from rodsim.kernels.forces import DISPERSION, friction_history, generalized_forc
 from rodsim.kernels.params import RodParams
 from rodsim.kernels.stiffness import WZ, dense_diagonal, height_band, stiffness, structured_stiffness
 
-from conftest import scene
+from tests.helpers import scene
 
 N = 40
 
@@ -26,7 +26,7 @@ def _wavy_state(mu, rigid, dispersion):
     xref = np.linspace(0.0, l, N + 1) + rng.normal(0.0, 1e-3, N + 1)
     tprev = rng.normal(0.0, 0.05, N + 1)
     work = work_arrays(N)
-    generalized_forces(q, l, p, xref, tprev, *work, np.empty(N + 1))
+    generalized_forces(q, l, p, xref, tprev, work, np.empty(N + 1))
     return q, l, p, xref, tprev, work
 
 
