@@ -1,0 +1,8 @@
+"""Continuation of the discrete rod's equilibria, stable or not (issue 15, frictionless, B not slipping).
+
+``model`` the adapter onto the simulator's kernels; ``corrector`` pseudo-arclength predictor and
+corrector; ``stability`` the Morse index; ``events`` folds, bifurcations, contact changes; ``trace``
+one branch; ``switch`` branch switching at a bifurcation; ``branches`` every branch from the
+straight rod (:func:`trace_branches`) and its result record; ``writer`` the output directory;
+``plot`` the bifurcation diagram.
+"""
