@@ -87,6 +87,8 @@ def follow(model: RodModel, sc: Scaling, start: Point, limits: Limits) -> Trace:
             if kind in ev.END_EVENTS:
                 tr.end = kind
                 return tr
+        if b.dlA > limits.feed:      # end exactly at the feed
+            b = _at_feed(model, sc, a, b, sigma, limits.feed)
         tr.points.append(b)
         tr.end = _limit_reached(b, limits, len(tr.points))
         if c.iterations <= EASY:
@@ -105,22 +107,33 @@ def _same_contacts(a: Point, b: Point) -> bool:
 
 
 def _limit_reached(p: Point, limits: Limits, count: int) -> str:
-    if p.dlA > limits.feed:
+    if p.dlA >= limits.feed * (1.0 - ev.LOCATE_RTOL):
         return "feed_reached"
     if p.dlA <= 0.0:
         return "straight"
     return "max_points" if count >= limits.max_points else ""
 
 
-def _located(model, sc, a: Point, b: Point, width: float) -> list:
-    """The events between a and b (at arclength width from a), located and sorted along the arc:
-    [(kind, Point)]."""
+def _along(model, sc, a: Point):
+    """The function sigma -> the Point at arclength sigma from a (for locating events)."""
     def along(s):
         c = correct_along(model, sc, a.z, a.l, a.t, s)
         if not c.converged:
             raise RuntimeError(f"continuation: the corrector failed while locating an event at Delta_lA ~ {a.dlA:.6g}")
         return make_point(model, sc, c, a.t)
+    return along
 
+
+def _at_feed(model, sc, a: Point, b: Point, width: float, feed: float) -> Point:
+    """The point between a and b where Delta_lA = feed."""
+    along = _along(model, sc, a)
+    return along(ev.illinois(lambda s: along(s).dlA - feed, 0.0, a.dlA - feed, width, b.dlA - feed, width))
+
+
+def _located(model, sc, a: Point, b: Point, width: float) -> list:
+    """The events between a and b (at arclength width from a), located and sorted along the arc:
+    [(kind, Point)]."""
+    along = _along(model, sc, a)
     found = []
     fold = (a.t[1] > 0) != (b.t[1] > 0)
     if fold:
