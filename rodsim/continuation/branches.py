@@ -22,7 +22,8 @@ from .trace import Limits, Point, Trace, follow, make_point
 
 START_FEED = 0.05      # first point at Delta_lA = START_FEED h^2 (first contact is near 2.47 h^2)
 MAX_BRANCHES = 8
-SYMMETRY_TOL = 1e-6    # a branch whose max |y(x) - y(1 - x)| stays below this fraction of h is symmetric
+SYMMETRY_TOL = 1e-3    # a branch whose max |y(x) - y(1 - x)| stays below this fraction of h is symmetric
+                       # (an off-centre branch has O(h); round-off near a bifurcation leaves a trace)
 PATTERN_WORDS = {"none": "free", "rolling_point": "point contact", "rolling_sliding_point": "point contact",
                  "rolling_line": "line contact", "sliding_line": "line contact", "multiple": "multiple contacts"}
 
@@ -97,14 +98,20 @@ def _event_dict(kind: str, p: Point) -> dict:
 
 
 def _kind(tr: Trace, h: float) -> str:
-    """The branch in words: symmetric or off-centre, and the patterns along it in order."""
+    """The branch in words: symmetric, or off-centre with the side of its last contact, and the
+    patterns along it in order."""
     asym = max(float(np.max(np.abs(p.state.y - p.state.y[::-1]))) for p in tr.points)
     words = []
     for p in tr.points:
         w = PATTERN_WORDS.get(p.state.pattern, p.state.pattern)
         if not words or words[-1] != w:
             words.append(w)
-    return ("symmetric " if asym < SYMMETRY_TOL * h else "off-centre ") + ", then ".join(words)
+    if asym < SYMMETRY_TOL * h:
+        side = "symmetric"
+    else:
+        regions = next((p.state.regions for p in reversed(tr.points) if p.state.regions), ())
+        side = "off-centre" if not regions else f"off-centre (x_c {'>' if regions[0].x0 > 0.5 else '<'} 1/2)"
+    return f"{side} " + ", then ".join(words)
 
 
 def _record(traces, h: float) -> Branches:

@@ -82,14 +82,17 @@ def converged(model: RodModel, G, l) -> tuple[bool, float]:
     return res < RES_TOL and float(np.max(np.abs(G[dof:]))) < CONSTRAINT_TOL, res
 
 
-def correct(model: RodModel, z, l, row, target) -> Correction:
+def correct(model: RodModel, z, l, row, target, log: list | None = None) -> Correction:
     """Newton from (z, l) on G = 0 and the linear condition ``row . (z, l) = target`` (an arclength
-    condition, or a fixed l with row = e_l)."""
+    condition, or a fixed l with row = e_l); ``log``, if given, gets each iterate's force residual
+    (EI/L^2), for diagnosis."""
     z = z.copy()
     res = np.inf
     for it in range(CORRECTOR_MAX_ITER + 1):
         G = model.residual(z, l)
         ok, res = converged(model, G, l)
+        if log is not None:
+            log.append(res)
         last = float(row @ np.r_[z, l]) - target
         if ok and abs(last) <= 1e-12 * max(1.0, abs(target)):
             return Correction(z, l, True, it, res)
@@ -113,8 +116,9 @@ def correct_along(model: RodModel, sc: Scaling, z0, l0, t, sigma) -> Correction:
     return correct(model, z0 + sigma * tz, l0 + sigma * tl, row, target)
 
 
-def at_length(model: RodModel, z, l) -> Correction:
-    """The equilibrium at fixed length l from the guess z (natural-parameter Newton)."""
+def at_length(model: RodModel, z, l, log: list | None = None) -> Correction:
+    """The equilibrium at fixed length l from the guess z (natural-parameter Newton; ``log`` as in
+    :func:`correct`)."""
     row = np.zeros(model.dof + model.k + 1)
     row[-1] = 1.0
-    return correct(model, z, l, row, l)
+    return correct(model, z, l, row, l, log)
