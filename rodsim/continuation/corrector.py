@@ -84,15 +84,15 @@ def converged(model: RodModel, G, l) -> tuple[bool, float]:
 
 def correct(model: RodModel, z, l, row, target, log: list | None = None) -> Correction:
     """Newton from (z, l) on G = 0 and the linear condition ``row . (z, l) = target`` (an arclength
-    condition, or a fixed l with row = e_l); ``log``, if given, gets each iterate's force residual
-    (EI/L^2), for diagnosis."""
+    condition, or a fixed l with row = e_l); ``log``, if given, gets each iterate as
+    ``(force residual EI/L^2, z, l)``, for diagnosis."""
     z = z.copy()
     res = np.inf
     for it in range(CORRECTOR_MAX_ITER + 1):
         G = model.residual(z, l)
         ok, res = converged(model, G, l)
         if log is not None:
-            log.append(res)
+            log.append((res, z.copy(), l))
         last = float(row @ np.r_[z, l]) - target
         if ok and abs(last) <= 1e-12 * max(1.0, abs(target)):
             return Correction(z, l, True, it, res)
