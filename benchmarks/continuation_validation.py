@@ -1,6 +1,7 @@
 """The continuation (rodsim.continuation) against the elastica (rodsim.theory) on scenarios/default.toml.
 
-    python benchmarks/continuation_validation.py [--segments 50 100 200] [--json benchmarks/results/continuation_validation.json]
+    python benchmarks/continuation_validation.py [--segments 50 100 200]
+        [--json benchmarks/results/continuation_validation.json]
 
 For each segment count: the branches of the default scene (h = 0.05, rigid clamp, frictionless, fed to
 5 h^2) and

@@ -15,7 +15,6 @@ from rodsim.continuation import events as ev
 from rodsim.continuation.branches import trace_branches
 from rodsim.continuation.corrector import Scaling, at_length, correct_along
 from rodsim.continuation.model import RodModel, one_blas_thread
-from rodsim.continuation.stability import spectrum
 from rodsim.continuation.trace import Limits, follow, make_point
 from rodsim.continuation.writer import write_branches
 from rodsim.errors import ScenarioError
@@ -62,8 +61,11 @@ def test_jacobian_is_the_derivative_of_the_residual():
         e = np.zeros_like(p.z)
         e[i] = eps
         fd[:, i] = (model.residual(p.z + e, p.l) - model.residual(p.z - e, p.l)) / (2 * eps)
-    # central-difference error ~ eps^2 |G'''| plus round-off |G| 1e-16 / eps, relative to |A| ~ 1e4
-    assert np.max(np.abs(A - fd)) < 1e-8 * np.max(np.abs(A)) * 1e3
+    # the central difference's error is its round-off, ~1e-16 |terms of G| / eps, about 1e-6 absolute
+    # here; a missing stiffness term (the fillet's, the axial load's) is O(1) relative in its entries
+    err = np.max(np.abs(A - fd))
+    print(f"max |dG/dz - central difference| = {err:.3g}, max |dG/dz| = {np.max(np.abs(A)):.3g}")
+    assert err < 5e-8 * np.max(np.abs(A))
     assert np.allclose(A, A.T, atol=1e-9 * np.max(np.abs(A)))
 
 
@@ -144,7 +146,8 @@ def test_switching_finds_the_off_centre_branch_and_its_fold(default_branches):
     within 0.5% of the elastica's (AsymmetricBranch.e_fold = 2.93296 h^2)."""
     res = default_branches
     off = [b for b in res.branches if b.parent == 0]
-    assert len(off) == 2 and {b.kind for b in off} == {"off-centre (x_c > 1/2) point contact", "off-centre (x_c < 1/2) point contact"}
+    assert {b.kind for b in off} == {"off-centre (x_c > 1/2) point contact", "off-centre (x_c < 1/2) point contact"}
+    assert len(off) == 2
     e_fold = AsymmetricBranch(H).e_fold
     for b in off:
         fold = min((e for e in b.events if e["event"] == "fold"), key=lambda e: e["dlA"])

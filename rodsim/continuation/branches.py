@@ -8,7 +8,6 @@ B never slipping (a finite F_Bmax ends a branch where B would start to slip: eve
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -88,8 +87,9 @@ def trace_branches(scene: Scene, limits: Limits | None = None, max_branches: int
             for e in tr.events:
                 if e.kind == "bifurcation":
                     p = tr.points[e.index]
+                    parent_id = len(traces) - 1
                     for s in switch(model, sc, p, tr.points[e.index - 1].t):
-                        queue.append((s, _event_dict("bifurcation", p) | {"from_branch": len(traces) - 1}, len(traces) - 1))
+                        queue.append((s, _event_dict("bifurcation", p) | {"from_branch": parent_id}, parent_id))
     return _record(traces, h)
 
 

@@ -17,7 +17,6 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 
-import numpy as np
 
 LOCATE_ITER = 40          # secant / bisection iterations of one location at most
 LOCATE_RTOL = 1e-6        # ... stopped when the bracket is this fraction of the step
