@@ -6,3 +6,7 @@ one branch; ``switch`` branch switching at a bifurcation; ``branches`` every bra
 straight rod (:func:`trace_branches`) and its result record; ``writer`` the output directory;
 ``plot`` the bifurcation diagram.
 """
+from .branches import Branches, BranchInfo, trace_branches
+from .writer import write_branches
+
+__all__ = ["BranchInfo", "Branches", "trace_branches", "write_branches"]
