@@ -20,7 +20,7 @@ from rodsim.continuation.writer import write_branches
 from rodsim.errors import ScenarioError
 from rodsim.theory.branches import AsymmetricBranch
 
-from conftest import scene
+from tests.helpers import scene
 
 H = 0.05
 

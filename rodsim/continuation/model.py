@@ -88,7 +88,7 @@ class RodModel:
         if scene.walls.mu != 0.0:
             raise ScenarioError(f"walls.mu = {scene.walls.mu:g}: continuation handles frictionless walls only")
         rod, _ = kernel_params(scene)
-        return cls(rod, scene.clamp.FBmax, scene.contact.line_length, scene.contact.gap_tol)
+        return cls(rod, scene.clamp.FBmax, scene.line_length, scene.contact.gap_tol)
 
     @property
     def n(self) -> int:
@@ -118,7 +118,7 @@ class RodModel:
         n = self.n
         work = work_arrays(n)
         Q = np.empty(n + 1)
-        energy = generalized_forces(q, l, self.rod, None, None, *work, Q)
+        energy = generalized_forces(q, l, self.rod, None, None, work, Q)
         jac = np.zeros((2, n + 1))
         constraint_rows(n, l / n, work[2], work[3], self.rod.rigid_y, jac)
         return Q, jac, work, energy
