@@ -22,7 +22,7 @@ try:
 except ImportError:  # not installed and no rodsim/__init__.py yet: import from the checkout
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from rodsim.outdir import MARKER, OutputError, read_marker, write_marker
+from rodsim.outdir import MARKER, read_marker, write_marker
 from rodsim.render import load_run, plot_curves, render_animation
 from rodsim.render import animation
 from rodsim.render.curves import direction_runs
