@@ -11,12 +11,14 @@ compression positive; walls y = +-h, the rod buckles toward +h first.
 A state that fails its checks (residual, penetration, contact force, friction cone) raises
 ElasticaStateError (FrictionStateError with wall friction); it is never returned.
 """
-from .branches import (asymmetric_curve, energy_comparison, followed_path_FA,  # noqa: F401 (rigid clamp, beyond the
-                       half_span_curve)                                      # symmetric path)
+from .branches import asymmetric_curve, energy_comparison, followed_path_FA, half_span_curve
 from .curve import NOT_COMPUTED, PATTERNS, TheoryCurve
 from .elastica import ElasticaStateError, FrictionStateError, elastica_curve
 from .linear import buckling_load, characteristic, linear_curve
-from .peeling import elastica_peel_path, linear_peel_energy  # noqa: F401 (why line contact is unstable)
+from .peeling import elastica_peel_path, linear_peel_energy
 
 __all__ = ["NOT_COMPUTED", "PATTERNS", "ElasticaStateError", "FrictionStateError", "TheoryCurve",
-           "buckling_load", "characteristic", "elastica_curve", "linear_curve"]
+           "buckling_load", "characteristic", "elastica_curve", "linear_curve",
+           # the rigid clamp beyond the symmetric path, and why line contact is unstable
+           "asymmetric_curve", "energy_comparison", "followed_path_FA", "half_span_curve",
+           "elastica_peel_path", "linear_peel_energy"]
