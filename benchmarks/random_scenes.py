@@ -3,8 +3,8 @@
     python benchmarks/random_scenes.py [--n 40] [--seed 0] [--method all|fire|kinetic|viscous|newton]
                                        [--out benchmarks/results/random_scenes.json]
 
-Scenes are drawn by rodsim.sampling.draw_scenes (reproducible from the seed) from the ranges of
-issue 14, item 9, on the default scenario's rod (100 segments).
+Scenes are drawn by rodsim.sampling.draw_scenes (reproducible from the seed) from its ranges, on the
+default scenario's rod (100 segments); tests/test_random_scenes.py runs the same scenes.
 Each scene runs with the method drawn for it, or with the one given (``all``: every method).
 The stdout table and the JSON list every run: outcome, seconds, iterations per step, the worst step's
 iterations, sub-stepped and fallback steps.
@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import platform
 import sys
 import time
 from pathlib import Path
@@ -72,8 +73,10 @@ def main(argv=None) -> int:
               f"{worst['changes']['solver.method']}); worst single step {max(r['worst_step_iterations'] for r in ok)}")
     print(f"load average {os.getloadavg()[0]:.2f}")
     if args.out:
-        args.out.write_text(json.dumps({"n": args.n, "seed": args.seed, "method": args.method,
-                                        "load_average": os.getloadavg(), "records": records}, indent=1) + "\n")
+        machine = {"platform": platform.platform(), "cpus": os.cpu_count(), "python": platform.python_version(),
+                   "load_average": os.getloadavg()}
+        args.out.write_text(json.dumps({"n": args.n, "seed": args.seed, "method": args.method, "machine": machine,
+                                        "records": records}, indent=1) + "\n")
     return 0
 
 

@@ -243,10 +243,37 @@ def peer_pyelastica() -> str:
                         _provenance(data, "python benchmarks/peers/pyelastica_channel.py", "peer_pyelastica")])
 
 
+def random_scenes() -> str:
+    data = _load("random_scenes")
+    records = data["records"]
+    rows = []
+    for method in METHOD_NAMES:
+        runs = [r for r in records if r["changes"]["solver.method"] == method]
+        if not runs:
+            continue
+        ok = [r for r in runs if r["outcome"] == "ok"]
+        worst = max(ok, key=lambda r: r["iterations_per_step"]) if ok else None
+        rows.append([METHOD_NAMES[method], f"{len(ok)} of {len(runs)}",
+                     f"{np.median([r['iterations_per_step'] for r in ok]):.0f}" if ok else "-",
+                     f"{worst['iterations_per_step']:.0f} (scene {worst['scene']})" if ok else "-",
+                     max((r["worst_step_iterations"] for r in ok), default="-"),
+                     sum(r["substepped_steps"] > 0 for r in ok), sum(r["fallback_steps"] > 0 for r in ok),
+                     f"{np.median([r['seconds'] for r in ok]):.2f} s" if ok else "-"])
+    table = _table(["method", "completed", "median iterations / step", "worst iterations / step",
+                    "worst single step", "runs sub-stepped", "runs with a fallback", "median time"], rows)
+    failed = [r for r in records if r["outcome"] != "ok"]
+    failures = ("Failed runs: " + "; ".join(f"scene {r['scene']} ({r['changes']['solver.method']}): {r['message']}"
+                                            for r in failed) + ".") if failed else "No run failed."
+    return "\n\n".join([table, f"{data['n']} scenes, seed {data['seed']}. " + failures,
+                         _provenance(data, f"python benchmarks/random_scenes.py --n {data['n']} --seed {data['seed']} "
+                                           "--method all --out benchmarks/results/random_scenes.json",
+                                     "random_scenes")])
+
+
 BLOCKS = {"core_timing": core_timing, "newton_reference": newton_reference, "speed_accuracy": speed_accuracy,
           "convergence": convergence, "scaling": scaling, "accuracy_model": accuracy_model,
           "stability_map": stability_map, "modelling_choices": modelling_choices,
-          "peer_pyelastica": peer_pyelastica}
+          "peer_pyelastica": peer_pyelastica, "random_scenes": random_scenes}
 
 
 def render(text: str) -> str:

@@ -23,7 +23,8 @@ from .metrics import compute as compute_metrics
 from .outdir import staged_run_dir
 
 HISTORY_COLUMNS = ["step", "dlA", "dlB", "FA", "PA", "FB", "PB", "pattern", "B_state", "max_penetration",
-                   "residual", "iterations", "converged", "relaxations", "retries", "max_strain", "energy", "work_A",
+                   "residual", "iterations", "converged", "relaxations", "retries", "substeps",
+                   "method", "fallback", "max_strain", "energy", "work_A",
                    "wall_work", "clamp_work", "asymmetry", "jump", "stability", "n_regions", "regions"]
 
 
@@ -61,7 +62,7 @@ class Result:
         u = self.scene.units
         scene = {"h": self.scene.channel.h, "alpha": c.alpha, "beta": c.beta, "F1": c.preload,
                  "mu_B": c.mu, "mu1": self.scene.walls.mu, "FBmax": c.FBmax,
-                 "segments": self.scene.rod.segments, "EI": u.EI, "L": u.L}
+                 "segments": self.scene.rod.segments, "line_length": self.scene.line_length, "EI": u.EI, "L": u.L}
         if u.physical:
             scene["physical"] = {"h [m]": self.scene.channel.h * u.L, "FBmax [N]": c.FBmax * u.force,
                                  "alpha [N/m]": c.alpha * u.EI / u.L ** 3, "beta [N m/rad]": c.beta * u.EI / u.L,

@@ -21,7 +21,7 @@ MIN_LINE_SEGMENTS = 1.5    # the classifier's line length spans at least this ma
                            # spreads over 2-3 nodes, one segment of force-weighted spread)
 LINE_LENGTH = 0.015        # L: the classifier's line length where contact.line_length is 0 (not set) and the mesh
                            # resolves it (rod.segments >= MIN_LINE_SEGMENTS / LINE_LENGTH = 100)
-MAX_SEGMENTS = 5000        # the banded solves are O(n), the stability indicator O(n^3)
+MAX_SEGMENTS = 5000        # the solves are O(n); the stability indicator's dense fall-back is O(n^3)
 MIN_LINE_LENGTH = MIN_LINE_SEGMENTS / MAX_SEGMENTS   # L: no allowed mesh resolves a shorter line length
 MAX_STEPS = 1_000_000
 MAX_CYCLES = 1000

@@ -182,8 +182,12 @@ def test_slipping_versus_sticking_line(n):
 def test_a_coarse_run_classifies_as_the_fine_one(name):
     """rod.segments = 40 or 50 (fewer than the default line length needs) runs, and its patterns are
     those of 100 segments: free, point contact (and two contacts past 10 h^2 in secondary_buckling),
-    free again on unloading, step for step."""
+    free again on unloading, step for step. The summary states the line length the mesh gave the
+    classifier (1.5 segments where the default 0.015 L is shorter)."""
     base = rodsim.load_scenario(SCENARIOS / f"{name}.toml").with_(**{"solver.stability": False})
-    labels = {n: list(rodsim.simulate(base.with_(**{"rod.segments": n})).history["pattern"]) for n in (40, 50, 100)}
+    runs = {n: rodsim.simulate(base.with_(**{"rod.segments": n})) for n in (40, 50, 100)}
+    labels = {n: list(r.history["pattern"]) for n, r in runs.items()}
+    assert {n: r.summary()["scene"]["line_length"] for n, r in runs.items()} == \
+        pytest.approx({40: 1.5 / 40, 50: 1.5 / 50, 100: 0.015})
     assert labels[40] == labels[50] == labels[100]
     assert labels[100][0] == labels[100][-1] == "none" and "rolling_point" in labels[100]

@@ -15,9 +15,9 @@ from typing import Any
 import numpy as np
 
 #: history columns kept as strings; every other column is read as numbers
-STRING_COLUMNS = ("pattern", "B_state", "regions")
+STRING_COLUMNS = ("pattern", "B_state", "method", "regions")
 #: history columns read as integers
-INT_COLUMNS = ("step", "iterations", "n_regions")
+INT_COLUMNS = ("step", "iterations", "substeps", "n_regions")
 #: arrays ``shapes.npz`` must hold, each with one row per load step
 SHAPE_ARRAYS = ("x", "y", "contact_x", "normal_force", "wall", "slipping", "theta_B", "B_slipping")
 
