@@ -1,4 +1,4 @@
-"""Random physical scenes from the ranges of issue 14, item 9, as ``Scene.with_`` changes of
+"""Random physical scenes over the ranges below, as ``Scene.with_`` changes of
 scenarios/default.toml (100 segments): h 0.01-0.15, wall friction mu1 0-0.5 (or none), clamp alpha
 50..inf and beta 1..inf (log-uniform, or rigid), preload F1 20..inf, clamp mu 0.2-1, feed 1.5-12 h^2,
 20-160 load steps, load only or a load-unload cycle, the stability indicator on or off, one of the

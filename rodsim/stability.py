@@ -9,8 +9,8 @@ Frictionless, H is symmetric (symmetrized against round-off) and lambda_min its 
 With wall friction a slipping contact makes H non-symmetric (its friction force mu N follows N);
 lambda_min is then the real part of the eigenvalue with the lowest real part: a static (divergence)
 instability is where it crosses zero. Symmetrizing instead would be wrong there: the symmetric part
-of the friction coupling has negative eigenvalues of its own (-0.17 on scenarios/rolling_sliding_point
-with the indicator on, whose states the relaxation returns to when kicked: 35 false jumps).
+of the friction coupling has negative eigenvalues of its own, so it would call unstable the sliding
+states of scenarios/rolling_sliding_point, which the relaxation returns to when kicked (false jumps).
 Dimensionless: about 1 for a state held firmly by bending and walls, 0 at a bifurcation or limit point, negative when the state is unstable. It is
 computed on the full space even for a mirror-restricted run, so it tells whether the symmetric branch
 is stable against asymmetric perturbations. Cost: O(n), a few banded factorizations in the node

@@ -1,4 +1,4 @@
-"""Continuation of the discrete rod's equilibria, stable or not (issue 15, frictionless, B not slipping).
+"""Continuation of the discrete rod's equilibria, stable or not (frictionless walls, B not slipping).
 
 ``model`` the adapter onto the simulator's kernels; ``corrector`` pseudo-arclength predictor and
 corrector; ``stability`` the Morse index; ``events`` folds, bifurcations, contact changes; ``trace``

@@ -50,8 +50,8 @@ def _blas():
 
 @contextlib.contextmanager
 def one_blas_thread():
-    """Run the dense algebra on one BLAS thread: at these sizes threads only contend (a 103 x 103
-    solve is two orders of magnitude slower with the default pool on a loaded 2-core machine)."""
+    """Run the dense algebra on one BLAS thread: at these sizes (about n x n for n segments) threads
+    only contend, and on a loaded machine the default thread pool makes each solve far slower."""
     with _blas().limit(limits=1):
         yield
 
