@@ -76,7 +76,7 @@ def test_with_sliding_friction_the_indicator_flags_no_stable_state():
 
 
 def _fd_stiffness(q, l, p, xref, tprev, step=1e-7):
-    """-dQ/dq by central differences of the generalized forces (the indicator's former Hessian)."""
+    """-dQ/dq by central differences of the generalized forces: the exact tangent stiffness's reference."""
     from rodsim.kernels.forces import generalized_forces, work_arrays
     n = p.n
 
@@ -95,7 +95,7 @@ def _fd_stiffness(q, l, p, xref, tprev, step=1e-7):
 @pytest.mark.parametrize("name", ["default", "secondary_buckling", "rolling_sliding_point"])
 def test_the_indicator_is_the_finite_difference_one(monkeypatch, name):
     """The dense indicator takes the exact tangent stiffness (kernels.stiffness); with the Hessian
-    by finite differences of the generalized forces instead (its former construction, 4x as costly) every
+    by finite differences of the generalized forces instead (two force evaluations per unknown) every
     step's indicator agrees to far below the neutral band rodsim.solver.UNSTABLE_TOL (1e-5) and the
     runs are the same: free, point contact, off-centre branch and unloading (default), both walls
     (secondary_buckling), sliding friction, whose tangent is non-symmetric (rolling_sliding_point)."""

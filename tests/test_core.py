@@ -101,7 +101,7 @@ def test_wall_friction_opens_a_loop():
 def test_result_does_not_depend_on_the_relaxation(change):
     """Method, pseudo-time step and fictitious mass change F_A by less than 0.1% everywhere, on a path
     without bifurcation: frictionless, mirror-symmetric, through point contact to 2.9 h^2 (the symmetric
-    path bifurcates at about 3 h^2, where the stability margin vanishes; see README, branches)."""
+    path bifurcates at about 3 h^2, where the stability margin vanishes; see docs/branches.md)."""
     base = {"solver.symmetry": "mirror", "loading.feed": 2.9 * 0.05 ** 2, "loading.steps": 40, "solver.tol": 1e-8}
     ref = rodsim.simulate(scene(**base)).history["FA"]
     other = rodsim.simulate(scene(**base, **change)).history["FA"]
@@ -119,11 +119,12 @@ def test_result_does_not_depend_on_the_relaxation_with_friction():
 
 def test_kinetic_damping_converges_on_a_friction_cycle():
     """mu1 = 0.2, 28 load steps to 2.8 h^2 and back (the friction cycle of
-    benchmarks/speed_accuracy.py): no step retried, FIRE's curve, no crawl. Kinetic damping compared a
-    kinetic energy with the last iteration's, taken in that iteration's mass, which changes with the
-    stuck contacts' stick springs: it stopped at the iteration limit on 6 of these 56 steps (6700
-    iterations per step; 33 now, FIRE 53). (Adaptive viscous damping converges here too, with one
-    step retried and 409 iterations per step: README, speed against accuracy.)"""
+    benchmarks/speed_accuracy.py): no step retried, FIRE's curve, no crawl. The mass changes with the
+    stuck contacts' stick springs, so kinetic damping takes both kinetic energies it compares in the
+    current iteration's mass (kernels.relax._kinetic_step); compared across masses, a change of the
+    mass would pass for a peak and restart the rod from rest, and the run would crawl to the iteration
+    limit. (Adaptive viscous damping converges here too: docs/performance.md, speed against
+    accuracy.)"""
     method = "kinetic"
     base = {"walls.mu": 0.2, "loading.feed": 2.8 * 0.05 ** 2, "loading.steps": 28}
     fire = rodsim.simulate(scene(**base)).history

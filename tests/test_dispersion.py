@@ -27,15 +27,15 @@ def _free_error(n, on):
 def test_the_correction_makes_free_buckling_fourth_order():
     plain = [_free_error(n, False) for n in (25, 50)]
     corrected = [_free_error(n, True) for n in (25, 50)]
-    assert 3.5 < plain[0] / plain[1] < 4.5                 # second order without it
-    assert corrected[0] / corrected[1] > 12.0              # fourth order with it (measured 16)
+    assert 3.5 < plain[0] / plain[1] < 4.5                 # second order without it: 2^2 = 4 per halved ds
+    assert corrected[0] / corrected[1] > 12.0              # fourth order with it: 2^4 = 16 per halved ds
     assert corrected[1] < 1e-2 * plain[1]
 
 
 def test_default_cycle_meets_the_accuracy_target_with_the_correction():
     """scenarios/default.toml (N = 100, 200 load steps): the largest F_A error against the elastica
-    along the branches the run takes is 0.45% without the correction (just after first contact) and
-    0.28% with it (the default), within the 0.3% target of issue 5."""
+    along the branches the run takes (just after first contact) is within the 0.3% accuracy target
+    with the correction (the default) and above it without."""
     base = rodsim.load_scenario(SCENARIOS / "default.toml").with_(**{"solver.stability": False})
     plain = followed_path_error(rodsim.simulate(base.with_(**{"rod.dispersion_correction": False})))
     corrected = followed_path_error(rodsim.simulate(base.with_(**{"rod.dispersion_correction": True})))

@@ -9,9 +9,9 @@ tests/test_core.py). The full map, with every method and many parameter values, 
 benchmarks/stability_map.py (media/stability.png); these are its failure kinds on small scenes.
 
 Every test runs every method of rodsim.kernels.params.METHODS, so a method added later is covered.
-The five cells the nodal contact once made silent (a contact trapped at a node: kinetic or viscous damping
-or a coarse load step ending on the neighbouring equilibrium) pass since contact is taken at the rod's
-fillet extrema (forces.walls): the contact point rolls continuously and there is no neighbouring state.
+Contact is taken at the rod's fillet extrema (forces.walls): the contact point rolls continuously, so
+no method and no coarse load step can end on a neighbouring equilibrium with the contact trapped at a
+node.
 """
 import numpy as np
 import pytest
@@ -39,7 +39,7 @@ def frictionless(**changes):
 
 
 def friction(**changes):
-    """mu1 = 0.2, N = 101, 2.9 h^2 in 56 load steps and back (the README's energy-balance case)."""
+    """mu1 = 0.2, N = 101, 2.9 h^2 in 56 load steps and back."""
     n = 101
     scene = rodsim.Scene(channel=rodsim.Channel(H), rod=rodsim.Rod(n), walls=rodsim.Walls(mu=0.2),
                          loading=rodsim.Loading(feed=2.9 * H * H, steps=56, unload=True),
@@ -235,16 +235,15 @@ def coarse_ref():
 def test_end_of_point_contact_on_a_coarse_mesh_is_not_silent(method, coarse_ref):
     """N = 51, fed to 3.4 h^2 in 17 steps (0.2 h^2 each), stability on: the symmetric point contact
     becomes unstable near 2.9 h^2 and the stability indicator kicks the rod off it (a flagged jump), in
-    the reference as in every method. (With contact at the nodes, a converged symmetric line contact,
-    F_A 13% higher, existed beside it at 3.2 h^2 and FIRE and viscous damping landed there unflagged.)"""
+    the reference as in every method; no stable symmetric line contact appears beside it for a method
+    to land on unflagged."""
     assert_not_silent(solve(coarse_end_of_point_contact(**{"solver.method": method})), *coarse_ref)
 
 
 def test_reference_is_the_continuation(off_centre_ref):
     """The off-centre reference is not one method's opinion: kinetic damping at a quarter step and 4x
     finer load steps (0.05 h^2) gives the same curve; and on unloading from one off-centre contact it is
-    the elastica's off-centre branch (rodsim.theory.branches), to 0.2% at N = 100 (measured 6e-6 to
-    2.6e-4 from 3.5 down to 3.1 h^2; 0.05-0.08% without the dispersion correction)."""
+    the elastica's off-centre branch (rodsim.theory.branches), to 0.2% at N = 100."""
     fire_FA = off_centre_ref[0]
     kin = rodsim.simulate(off_centre(**{"solver.method": "kinetic", "solver.dt": 0.25 * DEFAULT_DT["kinetic"],
                                         "solver.tol": 1e-9, "loading.steps": 72}))

@@ -2,7 +2,7 @@
 never another exception, never a hang; the CLI exits 2 with one line and writes nothing; physically
 extreme (but well-typed) values fail in simulate as RelaxationError/ScenarioError, or give an honest curve.
 
-Missing sections and keys are not errors: they take the documented defaults (README table).
+Missing sections and keys are not errors: they take the documented defaults (docs/scenarios.md, keys).
 """
 import contextlib
 import math
@@ -207,14 +207,15 @@ def test_non_utf8_and_empty(tmp_path):
 
 @pytest.mark.parametrize("key", ["walls.stiffness", "walls.mu", "solver.dt", "clamp.alpha", "channel.h"])
 def test_huge_integers_are_scenario_errors(tmp_path, key):
-    """Was an OverflowError from math.isnan (fixed in 6f4a470)."""
+    """An integer too large for a float is a ScenarioError naming the key, not an OverflowError."""
     section, name = key.split(".")
     out = load_bytes(tmp_path, f"[{section}]\n{name} = {'1' * 400}\n".encode())
     assert isinstance(out, rodsim.ScenarioError) and key in str(out)
 
 
 def test_tiny_line_length_is_a_scenario_error(tmp_path):
-    """Was an OverflowError from math.ceil(1.5 / 5e-324) in the message (fixed in 6f4a470)."""
+    """A subnormal contact.line_length is a ScenarioError naming the key, not an OverflowError from
+    the segment count 1.5 / line_length in the message."""
     out = load_bytes(tmp_path, b"[contact]\nline_length = 5e-324\n")
     assert isinstance(out, rodsim.ScenarioError) and "contact.line_length" in str(out)
 
@@ -252,7 +253,7 @@ def test_cli_bad_override_exits_2(tmp_path):
 
 
 def test_cli_huge_integer_exits_2(tmp_path):
-    """Was a traceback and exit 1 (fixed in 6f4a470)."""
+    """An integer too large for a float: exit 2 with one line, no traceback."""
     bad = tmp_path / "BAD.toml"
     bad.write_text(f"[walls]\nstiffness = {'1' * 400}\n")
     out = tmp_path / "run"

@@ -76,8 +76,9 @@ def test_energy_balance_with_wall_friction(steps):
     """Work at A = stored energy + wall friction work over a load-unload cycle with mu1 = 0.2. The
     per-step imbalances of loading and unloading cancel; what is left is the trapezoidal rule of work_A
     across the turn-around (the rolling step and the first sliding step after it), where F_A drops
-    from the loading to the unloading branch: measured -2.1% (50 steps), -0.36% (56), -1.5% (70),
-    -1.7% (84), -0.10% (168) of the wall work."""
+    from the loading to the unloading branch. It depends on where the turn-around falls within a load
+    step rather than falling steadily with the step count, so the bound is one on its size: a few per
+    cent of the wall work at most."""
     m = compute(_friction_run(steps))
     assert m["wall_work"] > 0 and m["clamp_work"] == 0.0
     assert m["energy_change"] == pytest.approx(0.0, abs=1e-12)   # back to the straight rod
@@ -90,7 +91,7 @@ def test_the_energy_of_a_snap_is_reported_apart_from_the_imbalance():
     """A frictionless load-unload cycle with a snap between branches: the loop encloses the energy the
     snap releases (physics, ``snap_energy``), not an error of the energy balance. What is left once the
     flagged jump step is set apart is the trapezoidal rule's error over the other steps: a few per cent
-    of work_A (1.6% at 200 load steps), where the snap alone is 98% of it."""
+    of work_A, where the snap alone is nearly all of it."""
     m = compute(rodsim.simulate(scene(**{"loading.steps": 200})))
     assert m["wall_work"] == m["clamp_work"] == 0.0 and m["snaps"] >= 1
     assert m["snap_energy"] > 0.9 * m["work_A"] > 0

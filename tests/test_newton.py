@@ -65,9 +65,10 @@ def _validation_scene(method, **changes):
 @pytest.mark.parametrize("dispersion", [False, True])
 def test_newton_reaches_the_equilibria_fire_reaches(dispersion):
     """Free buckling and symmetric point contact: the same F_A at every step, in a few iterations,
-    no step retried. (The first-contact step, whose free prediction passes the wall, made the
-    active-set loop cycle between holding the contact and not; with the dispersion correction it
-    failed twice and fell back to FIRE before the loop held both sets and the line search halved.)"""
+    no step retried, with and without the dispersion correction. The hard step is the first-contact
+    step, whose free prediction passes the wall: there the active-set loop would cycle between holding
+    the contact and not, and converges because it then holds both sets and the line search shortens
+    the step (kernels.newton._contact_step)."""
     changes = {"rod.dispersion_correction": dispersion}
     fire = rodsim.simulate(_validation_scene("fire").with_(**changes)).history
     result = rodsim.simulate(_validation_scene("newton").with_(**changes))

@@ -25,7 +25,7 @@ INF = math.inf
 SETTINGS = dict(deadline=None, derandomize=True, database=None,
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
 SOFT_ALPHA = 100.0    # EI/L^3: below, the clamp allows sway buckling below 4 pi^2 and multistable contact
-NO_JUMP_FEED = 2.9    # h^2: below the point -> off-centre transition at 3.00 h^2 (README, branches)
+NO_JUMP_FEED = 2.9    # h^2: below the point -> off-centre transition at 3.00 h^2 (docs/branches.md)
 
 stiffness = st.one_of(st.just(INF), st.floats(10.0, 1e4))
 preload = st.one_of(st.just(INF), st.floats(1.0, 200.0))
@@ -94,12 +94,11 @@ def check_invariants(scene, result):
     assert abs(h["energy"][-1]) <= 1e-9 * scale
     # Where a step jumps between branches (flagged `jump`; multistable soft clamps such as alpha = beta
     # = 10 at coarse steps) F_A is discontinuous within the step and the trapezoid of F_A is no measure
-    # of the work: found -3% of max|F_A| feed frictionless at 12-17 steps, closing to 1e-10 at 4x the
-    # steps (no jump). Those runs are exempt from the sign check (not from the others).
+    # of the work (at load steps fine enough that the run does not jump, it closes to round-off). Those
+    # runs are exempt from the sign check (not from the others).
     # A soft transverse clamp (alpha < 100) buckles in sway at F_A ~ 17 (alpha = 10), touches a wall
     # below 1 h^2 and has several stable equilibria; at 10-20 steps the run may switch branches within a
-    # step by less than the jump flag's h/4 (found: alpha = 10, beta = 19-30, h = 0.0625: coincidence
-    # 1.3%, closed work -2.7e-4 of max|F_A| feed). Same exemption for those runs.
+    # step by less than the jump flag's h/4, so unflagged. Same exemption for those runs.
     soft = scene.clamp.alpha < SOFT_ALPHA
     if soft:
         event("soft clamp (alpha < 100): sign and coincidence checks skipped")
@@ -151,9 +150,9 @@ def check_drawn_scenes(strategy, examples, min_completed):
                     f"{c.loading.steps} steps, mu1 = {c.walls.mu:.3g}, method {c.solver.method}" for c in stopped[:5]))
 
 
-# The default method (FIRE) stops on a few scenes of these ranges, at coarse load steps past the
-# off-centre jump at 3 h^2 or with strong wall friction (h = 0.078, mu1 = 0.28, 3.5 h^2 in 10 steps: step
-# 12 does not converge, while kinetic damping and FIRE at 20 steps do): up to 5% of the runs may stop.
+# The default method (FIRE) can stop on a few scenes of these ranges, at coarse load steps past the
+# off-centre jump at 3 h^2 or with strong wall friction, where kinetic damping or finer load steps
+# converge: up to 5% of the runs may stop (and must name the step).
 @pytest.mark.parametrize("examples", [40, pytest.param(200, marks=pytest.mark.slow)])
 def test_random_scene_converges_or_names_the_step_and_keeps_invariants(examples):
     check_drawn_scenes(scenes(), examples, min_completed=0.95)
@@ -181,11 +180,11 @@ def test_clamp_friction_alone_opens_a_loop():
     assert abs(h["work_A"][-1] - h["clamp_work"][-1]) <= 2 * 30.0 * feed / 20 * (1 + 1e-9)
 
 
-# Default-method (FIRE) failures found by the property test above; in each, kinetic damping converges
-# at every step, so the equilibrium exists. Comparison below 2.9 h^2 only: past the jump at 3 h^2 the
-# two methods may land on different (stable) off-centre branches.
+# Scenes of the property test's ranges that are hard for the default method (FIRE); in each, kinetic
+# damping converges at every step, so the equilibrium exists. Comparison below 2.9 h^2 only: past the
+# jump at 3 h^2 the two methods may land on different (stable) off-centre branches.
 FIRE_CASES = [
-    # regression guards: FIRE once stopped at step 16 here (residual ~1e3)
+    # coarse load steps past the off-centre jump, at the default and at a small clearance
     pytest.param({"loading.feed": 3.36 * 0.05 ** 2, "loading.steps": 20}, id="default-scene-20-steps"),
     pytest.param({"channel.h": 0.02, "loading.feed": 3.36 * 0.02 ** 2, "loading.steps": 20}, id="h0.02-20-steps"),
 
@@ -204,8 +203,8 @@ def test_default_method_converges_where_kinetic_damping_does(changes):
 def test_fire_converges_with_a_soft_clamp():
     """A soft clamp at a small clearance, where a first FIRE attempt can diverge on unloading and the
     retry with a smaller pseudo-time step (rodsim.equilibrium.RETRIES) converges. The soft clamp is
-    multistable, so FIRE and kinetic damping may end on different stable branches (README, limits):
-    only convergence is checked."""
+    multistable, so FIRE and kinetic damping may end on different stable branches (docs/validation.md,
+    tested ranges): only convergence is checked."""
     scene = rodsim.Scene().with_(**{"rod.segments": 101, "channel.h": 0.01, "clamp.alpha": 10.0,
                                     "loading.feed": 1e-4, "loading.steps": 10})
     r = rodsim.simulate(scene)

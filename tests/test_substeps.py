@@ -4,10 +4,11 @@ history carried through them as between load steps; only a failed smallest sub-s
 The sweep of issue 14 (item 6): rod.segments = 100, 30 load steps to feed 0.02 and back, h in
 0.02..0.05, walls.mu in 0, 0.1, 0.2, the default scenario's stability indicator. Each point must
 complete, and its rows agree with the same point at 4x the load steps within the F_A accuracy the
-error model of rodsim.accuracy (the README's "Accuracy on request") gives for its mesh and tolerance:
-both runs share that mesh, so their difference is the load-path discretization alone, and it must not
-exceed the error the mesh is said to carry. Rows that either run flags as a jump are left out: F_A
-there depends on where inside the step the path left its branch, which no load-step size resolves.
+error model of rodsim.accuracy (docs/performance.md, accuracy on request) gives for its mesh and
+tolerance: both runs share that mesh, so their difference is the load-path discretization alone, and
+it must not exceed the error the mesh is said to carry. Rows that either run flags as a jump are
+left out: F_A there depends on where inside the step the path left its branch, which no load-step
+size resolves.
 """
 import numpy as np
 import pytest

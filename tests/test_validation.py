@@ -2,7 +2,7 @@
 
 The discrete rod follows the elastica along free buckling and point contact; the convergence test
 fits the observed order in the segment length. Beyond the end of point contact the symmetric path
-bifurcates (README, branches), so the comparison stops at 2.8 h^2 for the rigid clamp.
+bifurcates (docs/branches.md), so the comparison stops at 2.8 h^2 for the rigid clamp.
 The full sweep (more segment counts, refined penalty) is marked slow: ``pytest -m slow``.
 """
 import numpy as np

@@ -30,17 +30,13 @@ STEP = 0.05 * H**2  # load step of the default cycle
 ASYMMETRIC = 0.1  # history "asymmetry" (max |y - y mirrored| / h) above which a step is off the symmetric path
 KINK = STEP  # (a) is compared from e_tr + KINK on: see _half_span_errors
 FAR = 4.0 * H**2  # (a) far from the transition (its convergence order is fitted there)
-#: Measured max |F_A / F_A,theory - 1| (x_c: max |x_c - x_c,theory|) per segment count, this
-#: commit (wall contact at the rod's fillet extrema, walls.stiffness 1e7, solver.tol 1e-7, the
-#: bending energy's dispersion correction on, the default): half_span_FA over dlA >= e_tr + KINK,
+#: Measured max |F_A / F_A,theory - 1| (x_c: max |x_c - x_c,theory|) per segment count, with the
+#: scene's settings (wall contact at the rod's fillet extrema, walls.stiffness 1e7, solver.tol 1e-7,
+#: the bending energy's dispersion correction on, the default): half_span_FA over dlA >= e_tr + KINK,
 #: half_span_FA_far over dlA >= FAR, asymmetric_* over the free run's asymmetric steps (loading and
 #: unloading), after_drop_FA on the first step after it drops off (b) while unloading (symmetric
-#: point contact, against elastica_curve). Without the correction: half_span_FA_far 1.93e-3,
-#: 4.82e-4, 1.20e-4, asymmetric_FA 1.43e-3, 1.97e-4, 2.82e-4, asymmetric_xc 9.3e-4, 1.9e-4, 1.2e-4;
-#: with contact at the nodes, before the fillet contact: asymmetric_FA 3.9e-2, 1.1e-2, 2.4e-3 and
-#: asymmetric_xc 6.4e-3, 1.6e-3, 3.8e-4 (the contact was trapped at a node). after_drop_FA and
-#: asymmetric_* at N >= 200 sit at the wall penalty's floor (D / walls.stiffness ~ 3e-4,
-#: rodsim.accuracy).
+#: point contact, against elastica_curve). after_drop_FA and asymmetric_* at N >= 200 sit at the wall
+#: penalty's floor (D / walls.stiffness ~ 3e-4, rodsim.accuracy).
 MEASURED = {
     "half_span_FA": {100: 2.60e-3, 200: 6.68e-4, 400: 1.68e-4},
     "half_span_FA_far": {100: 6.17e-4, 200: 1.53e-4, 400: 3.75e-5},
@@ -50,12 +46,12 @@ MEASURED = {
 }
 #: The runs are deterministic; the margin covers floating-point differences between platforms: 25%.
 MARGIN = {key: 1.25 for key in MEASURED}
-#: Observed orders (fit of log error against log 1/N): half_span_FA_far 2.01 (100-200), 2.02 (100-400);
-#: asymmetric_FA 2.26 (100-200); at N = 400 it is at the wall penalty's floor, reached on unloading
-#: next to the fold, where F_A is steepest. Required: both come from a second-order scheme, >= 1.5
-#: (the correction cancels the bending's O(ds^2) error, not the contact's).
+#: Required orders (fit of log error against log 1/N): both errors come from a second-order scheme
+#: (the correction cancels the bending's O(ds^2) error, not the contact's), so >= 1.5. asymmetric_FA
+#: is fitted over N = 100-200 only: at N = 400 it is at the wall penalty's floor, reached on unloading
+#: next to the fold, where F_A is steepest.
 MIN_ORDER = {"half_span_FA_far": 1.5, "asymmetric_FA": 1.5}
-FIRST_OFF_SYMMETRIC = 3 * STEP  # the free run leaves the symmetric path within this past e_tr (measured 2 steps at N = 100)
+FIRST_OFF_SYMMETRIC = 3 * STEP  # the free run leaves the symmetric path within this past e_tr
 
 
 def tolerance(key, n):
@@ -94,8 +90,7 @@ def _half_span_errors(n):
     """Mirror run against (a) for dlA >= e_tr + KINK. Within one load step of e_tr the error
     measures the shift of the discrete rod's own transition, not the branch: F_A changes slope
     there from +106 to -1.3 (EI/L^2 per h^2), so a shift of the discrete e_tr by 0.003 h^2 alone
-    gives 0.2% (measured at 3.00 h^2: -2.3e-3, -2.5e-3, -1.2e-3 at N = 100, 200, 400). Steps the
-    run spends in line contact (N = 400: 3.05-3.10 h^2) are compared with the line contact."""
+    gives 0.2%. Steps the run spends in line contact, if any, are compared with the line contact."""
     r = _run(n, "mirror")
     d, fa, pat = r.history["dlA"], r.history["FA"], r.history["pattern"]
     half = _branches()[1]

@@ -111,8 +111,8 @@ def test_protrusion_plateau():
 
 def test_secondary_buckling_at_the_widest_channel(monkeypatch):
     """At h = 0.2 (channel.h's upper bound) the linear theory's guess for secondary buckling
-    (1.5 x the point-to-line feed) misses and the event is found by continuing the line contact
-    (it used to raise ElasticaStateError for any feed, breaking benchmarks/accuracy_model.py).
+    (1.5 x the point-to-line feed) misses and the event is found by continuing the line contact, so
+    elastica_curve gives a state at every feed there (benchmarks/accuracy_model.py fits up to this h).
     The continuation is checked where the guess works: at h = 0.15 both give the same state."""
     t = {e["event"]: e for e in elastica_curve(0.2, [0.0]).transitions}
     assert 4.5 < t["secondary_buckling"]["dlA"] / 0.2**2 < 5.0          # 4.825 h^2

@@ -33,10 +33,9 @@ def left():
 @pytest.mark.parametrize("h", [0.005, 0.01, 0.02])
 def test_half_span_matches_linear_asymptotics(h):
     """Linear theory: y = y_tr + c (1 - cos 4 pi x), kappa_A = -8 pi sqrt(e - e_tr), P = 16 pi^2;
-    the elastica departs by O(h^2) (measured: kappa_A ratio 1 - 4.9 h^2 ... 1 - 6.2 h^2 over
-    e - e_tr in [0.05, 1] h^2; P/16 pi^2 - 1 = -7.6 h^2 ... -9.0 h^2)."""
+    the elastica departs by O(h^2), so each ratio is checked to a multiple of h^2."""
     a = br.HalfSpanBranch(h)
-    assert a.e_tr / h**2 == pytest.approx(3.0, abs=2.5 * h**2)  # linear: e_tr = 3 h^2 (measured -1.875 h^2)
+    assert a.e_tr / h**2 == pytest.approx(3.0, abs=2.5 * h**2)  # linear 3 h^2; elastica O(h^2) off
     for de in (0.05, 0.2, 1.0):
         e = a.e_tr + de * h**2
         s = a.state(e)
@@ -58,12 +57,12 @@ def test_half_span_curve_range_and_checks():
     c = br.half_span_curve(H, d)
     start, end = c.transition("point_to_line"), c.transition("other_wall")
     assert start["dlA"] == pytest.approx(elastica_curve(H, [0.0]).transition("point_to_line")["dlA"], rel=1e-12)
-    assert 20 * H**2 < end["dlA"] < 25 * H**2  # measured 22.81 h^2: the rod reaches y = -h at x = 1/4, 3/4
+    assert 20 * H**2 < end["dlA"] < 25 * H**2  # the rod reaches y = -h at x = 1/4, 3/4
     ok = (d > start["dlA"]) & (d <= end["dlA"])
     assert np.array_equal(c.pattern != NOT_COMPUTED, ok) and np.all(np.isnan(c.FA[~ok]))
     assert np.all(c.kappaA[ok] < 0) and np.all(c.residual[ok] < 1e-9)
     assert np.all(c.penetration[ok] <= 1e-9 * H) and np.all(c.contact_x[ok, 0] == 0.5)
-    # measured at h = 0.05 (the brief's values): F_A = 154.317 at 3.5 h^2, 153.648 at 4 h^2, N ~ 30.9
+    # reference values at h = 0.05: F_A = 154.317 at 3.5 h^2, 153.648 at 4 h^2, N ~ 30.9
     assert c.FA[2] == pytest.approx(154.317, abs=1e-3) and c.FA[3] == pytest.approx(153.648, abs=1e-3)
     assert np.allclose(c.contact_N[ok, 0], 30.9, atol=0.2)
     a = br.HalfSpanBranch(H)
@@ -147,7 +146,7 @@ def test_fold_is_a_fold(right):
     assert abs(slope[1]) < 1e-7 and abs(slope[0]) < 1e-5
     assert right.slope(right.solve(u + 0.01)) > 2e-3 and right.slope(right.solve(u - 0.01)) < -2e-3
     curv = (right.feed(u + 1e-3) + right.feed(u - 1e-3) - 2 * e) / 1e-6
-    assert curv > 0.1  # a quadratic minimum (measured 0.5646)
+    assert curv > 0.1  # a quadratic minimum: d2e/du2 bounded away from 0
 
     def sv_ratio(n):
         J = br._central_jacobian(lambda z: pt.gen_point_res(z, n.z[6], H, 1.0, 1.0, ("free",))[0], n.z[:6])
@@ -165,8 +164,8 @@ def test_fold_is_a_fold(right):
 
 
 def test_fold_and_range_at_h005(right):
-    """Measured: fold at 2.93296 h^2 (x_c = 0.52238, F_A = 142.138), below the point-to-line
-    transition 2.99533 h^2; the branch ends at 10.2527 h^2 (x_c = 0.69691, F_A = 73.636)."""
+    """Reference values at h = 0.05: fold at 2.93296 h^2 (x_c = 0.52238, F_A = 142.138), below the
+    point-to-line transition 2.99533 h^2; the branch ends at 10.2527 h^2 (x_c = 0.69691, F_A = 73.636)."""
     assert right.e_fold / H**2 == pytest.approx(2.932958, abs=1e-6)
     assert right.e_fold < right.e_tr
     assert right.e_end / H**2 == pytest.approx(10.25271, abs=1e-5)
@@ -191,9 +190,10 @@ def test_end_is_the_antisymmetric_free_mode():
         ind = b.indicators(n)
         assert t["event"] == "contact_loss+other_wall"
         assert abs(ind["contact_loss"]) < 1e-9 and abs(ind["other_wall"]) < 1e-12
-        assert t["FA"] / k**2 == pytest.approx(1.0, abs=40 * h**2)  # measured -37.3 h^2
-        assert t["x_c"] == pytest.approx(0.5 + xi_c, abs=1.0 * h**2)  # measured -0.89 h^2
-        assert t["dlA"] / h**2 == pytest.approx(e_lin, rel=4 * h**2)  # e_lin = 10.3263; measured -2.91 h^2
+        # each departs from its h -> 0 limit by O(h^2)
+        assert t["FA"] / k**2 == pytest.approx(1.0, abs=40 * h**2)
+        assert t["x_c"] == pytest.approx(0.5 + xi_c, abs=1.0 * h**2)
+        assert t["dlA"] / h**2 == pytest.approx(e_lin, rel=4 * h**2)  # e_lin = 10.3263
 
 
 def test_checks_reject_bad_states(right):

@@ -116,10 +116,10 @@ def _event(h, alpha, beta, event, closure=lambda v0: _slide(0.0), max_step=0.1):
 
 # ----------------------------------------------------------------------------- the Newton step
 def test_newton_leaves_the_first_contact_state():
-    """The root cause of the frozen state after first contact: the first-contact state carries
-    N ~ 1e-33, f ~ 1e-37 and (beta = inf) Q1 ~ 1e-15; MINPACK's relative difference step
-    (1.5e-8 |z_j|) gave zero Jacobian columns and hybr stayed at that guess for every l up to
-    about 0.011 h^2 past contact. Newton from it must now reach the contact state at l."""
+    """The first-contact state carries round-off small unknowns, N ~ 1e-33, f ~ 1e-37 and
+    (beta = inf) Q1 ~ 1e-15, so MINPACK's difference step relative to |z_j| (hybr: 1.5e-8 |z_j|)
+    gives zero Jacobian columns and hybr stays at that guess just past contact. Newton from it must
+    reach the contact state at l."""
     ta, tb = clamp_weights(200.0, np.inf)
     path = el._Path(H, ta, tb)
     z_c, l1 = np.asarray(path.z_contact[:6]), 1 + path.events[0]["dlA"]
@@ -242,8 +242,9 @@ def test_stick_ratio_at_first_contact(h, ab):
 @pytest.mark.slow
 def test_linear_theory_reports_the_earliest_end_of_point_contact():
     """Linear theory, alpha = 500, beta = 20: B reaches the far wall (7.166 h^2) just before the
-    contact curvature vanishes (7.199 h^2); both checks failed within one scan step and the first in
-    dict order (point_to_line) was reported. Just before the reported end kappa_A is still > 0."""
+    contact curvature vanishes (7.199 h^2); both checks fail within one scan step, and the earlier
+    event must be reported, not the first in dict order (point_to_line). Just before the reported end
+    kappa_A is still > 0."""
     h = 0.01
     li = linear_curve(h, [0.0], 500.0, 20.0)
     t = li.transitions[1]
