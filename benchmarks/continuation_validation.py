@@ -6,9 +6,9 @@
 For each segment count: the branches of the default scene (h = 0.05, rigid clamp, frictionless, fed to
 5 h^2) and
 - the symmetric branch's F_A against rodsim.theory.elastica_curve below its bifurcation: at the 28
-  load steps to 2.8 h^2 of the README's convergence table (the branch interpolated in Delta_lA) and
-  at every continuation point (steep just after first contact, where a small shift in Delta_lA is a
-  large error at equal Delta_lA);
+  load steps to 2.8 h^2 of the convergence table of docs/validation.md (the branch interpolated in
+  Delta_lA) and at every continuation point (steep just after first contact, where a small shift in
+  Delta_lA is a large error at equal Delta_lA);
 - the off-centre branch's fold (the lowest Delta_lA of its folds) against
   rodsim.theory.branches.AsymmetricBranch (2.93296 h^2 at h = 0.05), and its F_A against
   asymmetric_curve beyond the fold;
@@ -37,7 +37,7 @@ from rodsim.theory import elastica_curve
 from rodsim.theory.branches import AsymmetricBranch, asymmetric_curve
 
 ROOT = Path(__file__).resolve().parents[1]
-GRID_STEPS, GRID_FEED = 28, 2.8   # the README's convergence table: 28 load steps to 2.8 h^2
+GRID_STEPS, GRID_FEED = 28, 2.8   # the convergence table of docs/validation.md: 28 load steps to 2.8 h^2
 
 
 def study(scene, n: int, theory: dict) -> dict:

@@ -65,7 +65,7 @@ def main(argv=None) -> int:
               f"{row['iterations_per_step']:10.0f} {row['unconverged_steps']:12d} {row['retried_steps']:8d} "
               f"{row['FA_error']:10.2e}")
     print(f"compile: cold {cold:.2f} s, warm (cached) {warm:.2f} s, cold/warm = {cold / warm:.1f}")
-    print(f"targets (issue 5): the cycle under 0.2 s after compilation, FIRE takes {ref:.3f} s; F_A within "
+    print(f"targets: the cycle under 0.2 s after compilation, FIRE takes {ref:.3f} s; F_A within "
           f"0.3% of the elastica, FIRE's largest error {rows[0]['FA_error']:.2%}")
     plain = next((r for r in rows if not r["dispersion"] and r["method"] == "fire"), None)
     if plain is not None:

@@ -3,8 +3,8 @@
     python benchmarks/random_scenes.py [--n 40] [--seed 0] [--method all|fire|kinetic|viscous|newton]
                                        [--out benchmarks/results/random_scenes.json]
 
-Scenes are drawn by rodsim.sampling.draw_scenes (reproducible from the seed) from the ranges of
-issue 14, item 9, on the default scenario's rod (100 segments).
+Scenes are drawn by rodsim.sampling.draw_scenes (reproducible from the seed) over the ranges
+listed in rodsim.sampling's docstring, on the default scenario's rod (100 segments).
 Each scene runs with the method drawn for it, or with the one given (``all``: every method).
 The stdout table and the JSON list every run: outcome, seconds, iterations per step, the worst step's
 iterations, sub-stepped and fallback steps.

@@ -221,7 +221,7 @@ def main(argv=None) -> int:
     # time at fixed accuracy: the error falls as N^e, so time against the accuracy target
     print("at a fixed accuracy target: time ~ error^" + " or error^".join(
         f"{a['time'] / a[k]:.2f} (N ~ error^{1 / a[k]:.2f}, {w})" for k, w in (("error_FA", "max error"), ("error_FA_end", "error at 2.8 h^2"))))
-    print(f"issue 5 target 'time no faster than N^1.5': measured slope {a['time']:.2f}")
+    print(f"target: time growing no faster than N^1.5; slope in this run {a['time']:.2f}")
 
     if args.figure is not None:
         plot(seg_rows, step_rows, slopes, args.figure)

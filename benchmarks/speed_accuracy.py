@@ -297,7 +297,8 @@ def recommendation(rows, front, tols, variants):
            f"N = {nmin}, where the error is {by[(default, nmin, min(tols))]['max_rel_error_FA']:.0e} and a run takes milliseconds either way)"
            if faster_small else "")
         + f"; {label(*fallback)} is the banded fallback closest in cost at N = {nmax}, for scenes where "
-        f"{label(*default)} fails (README, limits); the diagonal mass only as the classical reference: its "
+        f"{label(*default)} fails (docs/performance.md, the stability map); the diagonal mass only as the "
+        f"classical reference: its "
         f"iterations per step grow with N ({by[(('fire', 'diagonal'), nmin, min(tols))]['iterations_per_step']:.0f} at "
         f"N = {nmin} to {by[(('fire', 'diagonal'), nmax, min(tols))]['iterations_per_step']:.0f} at N = {nmax}, against "
         f"{by[(('fire', 'banded'), nmin, min(tols))]['iterations_per_step']:.0f} to "

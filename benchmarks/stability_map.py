@@ -112,9 +112,9 @@ def branch(**changes) -> rodsim.Scene:
     """The end of point contact: rigid clamp, frictionless, N = 51, fed to 3.4 h^2 (load only), stability
     indicator on. At N = 51 the symmetric point contact loses stability near 2.9 h^2 (the elastica: 3 h^2;
     the off-centre branch folds at 2.933 h^2): the stability indicator kicks the rod off it (a flagged
-    jump) and the contact rolls off centre (0.585 at 3.4 h^2, F_A 13% below its peak). Held symmetric
+    jump) and the contact rolls off centre, F_A falling from its peak. Held symmetric
     (solver.symmetry = "mirror") the rod stays in point contact, unstable from 3 h^2 on (indicator < 0):
-    the stable symmetric line contact the nodal contact once made at 3.2 h^2 does not appear."""
+    no stable symmetric line contact appears."""
     base = frictionless(**{"loading.feed": 3.4 * H * H, "loading.steps": 17, "solver.stability": True})
     return base.with_(**changes) if changes else base
 
