@@ -4,7 +4,7 @@ import pytest
 
 from rodsim.kernels.fillet import extremum_weight
 from rodsim.kernels.forces import generalized_forces, work_arrays
-from rodsim.kernels.mass import STICK_RANK, apply_inverse, assemble_banded, diagonal_mass, factor_banded, stick_springs
+from rodsim.kernels.mass import apply_inverse, assemble_banded, diagonal_mass, factor_banded, mass_arrays, stick_springs
 from rodsim.kernels.params import RodParams
 
 N = 24
@@ -101,11 +101,11 @@ def test_banded_mass_is_the_linearized_stiffness_and_solves_exactly(rigid):
     if rigid:
         expected[N, N] = 1.0
     assert np.allclose(M, expected, rtol=1e-6, atol=1e-6 * np.abs(M).max())
-    d, l1, l2 = np.empty(N + 1), np.empty(N + 1), np.empty(N + 1)
-    factor_banded(b0, b1, b2, d, l1, l2)
+    mm = mass_arrays(N)._replace(dh=dh, b0=b0, b1=b1, b2=b2)
+    factor_banded(b0, b1, b2, mm.d, mm.l1, mm.l2)
     v = np.random.default_rng(2).standard_normal(N + 1)
-    out, w, u = np.empty(N + 1), np.empty(N + 1), np.empty(N + 1)
-    apply_inverse(N, dh, 0, d, l1, l2, np.empty(N + 1), v, out, w, u)
+    out = np.empty(N + 1)
+    apply_inverse(N, 0, mm, v, out)
     assert np.allclose(M @ out, v, rtol=1e-8, atol=1e-8 * np.abs(v).max())
 
 
@@ -136,18 +136,14 @@ def test_stick_springs_read_only_the_segment_angles():
     contacts = [j for j in range(1, n) if extremum_weight(q, j, n) > 0][-2:] + [n]
     normal[contacts] = 10.0
     slip = np.zeros(n + 1, dtype=np.bool_)
-    dh = ds * np.cos(q[:n])
-    near = np.zeros(n + 1)
-    b0, b1, b2 = np.empty(n + 1), np.empty(n + 1), np.empty(n + 1)
-    assemble_banded(n, ds, dh, q, True, 0.0, True, 0.0, near, 1e4, b0, b1, b2)
-    d, l1, l2 = np.empty(n + 1), np.empty(n + 1), np.empty(n + 1)
-    factor_banded(b0, b1, b2, d, l1, l2)
-    U, W = np.zeros((STICK_RANK, n + 1)), np.zeros((STICK_RANK, n + 1))
-    s_inv = np.zeros((STICK_RANK, STICK_RANK))
-    rank = stick_springs(n, ds, q, sn, normal, slip, 0.3, 1e4, 0, dh, d, l1, l2, np.empty(n + 1), U, W, s_inv,
-                         np.empty(n + 1), np.empty(n + 1))
+    mm = mass_arrays(n)._replace(dh=ds * np.cos(q[:n]))
+    assemble_banded(n, ds, mm.dh, q, True, 0.0, True, 0.0, np.zeros(n + 1), 1e4, mm.b0, mm.b1, mm.b2)
+    factor_banded(mm.b0, mm.b1, mm.b2, mm.d, mm.l1, mm.l2)
+    work = work_arrays(n)._replace(sn=sn, normal=normal, slip=slip)
+    rank = stick_springs(q, ds, _params(mu=0.3), work, 0, mm)
     assert rank == len(contacts)
-    assert np.all(np.isfinite(U[:rank])) and np.all(np.isfinite(W[:rank])) and np.all(np.isfinite(s_inv[:rank, :rank]))
+    assert np.all(np.isfinite(mm.U[:rank])) and np.all(np.isfinite(mm.W[:rank]))
+    assert np.all(np.isfinite(mm.s[:rank, :rank]))
 
 
 def test_the_kernel_decorator_skips_an_option_numba_lacks(monkeypatch):

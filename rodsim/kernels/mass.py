@@ -12,6 +12,8 @@ of the same matrix in angle space, which bounds its spectrum and makes a pseudo-
 
 Band storage of a symmetric matrix: ``b0[k] = A[k,k]``, ``b1[k] = A[k,k+1]``, ``b2[k] = A[k,k+2]``.
 """
+from typing import NamedTuple
+
 import numpy as np
 
 from .fillet import contact_material, extremum_weight, fillet_offset
@@ -19,6 +21,35 @@ from .jit import kernel
 
 NEAR_WALL = 0.01   # a contact point within this fraction of h from a wall puts its stiffness in the mass
 MIN_COS = 0.2      # floor of cos(theta) in the linearized heights of the mass
+STICK_RANK = 6     # stuck wall nodes whose tangential spring enters the mass (largest normal forces first)
+
+
+class MassArrays(NamedTuple):
+    """The fictitious mass at one shape, its factors and scratch (size n+1 unless noted)."""
+    dh: np.ndarray         # (n) linearized height rise per unit rotation of each segment, L
+    near: np.ndarray       # weight of each node's contact near a wall (:func:`linearization`)
+    near_prev: np.ndarray  # ... at the last build (the diagonal mass is rebuilt when it changes)
+    b0: np.ndarray         # banded mass A in the heights, band storage
+    b1: np.ndarray
+    b2: np.ndarray
+    d: np.ndarray          # its LDL^T factors (:func:`factor_banded`)
+    l1: np.ndarray
+    l2: np.ndarray
+    minv: np.ndarray       # diagonal mass: inverse entries
+    U: np.ndarray          # (STICK_RANK, n+1) stick springs of the stuck contacts, a low-rank update
+    W: np.ndarray          # (STICK_RANK, n+1) M^-1 U^T
+    s: np.ndarray          # (STICK_RANK, STICK_RANK) the Woodbury capacitance inverse
+    w: np.ndarray          # scratch of apply_inverse
+    u: np.ndarray
+
+
+@kernel
+def mass_arrays(n):
+    """A :class:`MassArrays` record for a rod of n segments (``near_prev`` -1: no mass built yet)."""
+    m = n + 1
+    return MassArrays(np.empty(n), np.zeros(m), np.full(m, -1.0), np.empty(m), np.empty(m), np.empty(m),
+                      np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.zeros((STICK_RANK, m)),
+                      np.zeros((STICK_RANK, m)), np.zeros((STICK_RANK, STICK_RANK)), np.empty(m), np.empty(m))
 
 
 @kernel
@@ -160,18 +191,20 @@ def solve_banded(d, l1, l2, r, u):
 
 
 @kernel
-def apply_inverse(n, dh, mass, d, l1, l2, minv_diag, v, out, w, u):
-    """out = M^-1 v (angle space, size n+1); w, u are scratch arrays of size n+1."""
+def apply_inverse(n, mass, mm, v, out):
+    """out = M^-1 v (angle space, size n+1), M the mass ``mass`` (0 banded, 1 diagonal) held in ``mm``
+    (a :class:`MassArrays`, factored)."""
+    dh, w, u = mm.dh, mm.w, mm.u
     if mass == 1:
         for k in range(n + 1):
-            out[k] = v[k] * minv_diag[k]
+            out[k] = v[k] * mm.minv[k]
         return
     # w = C^-T v, with C the linearized map from angles to heights (rises dh)
     for k in range(n - 1):
         w[k] = v[k] / dh[k] - v[k + 1] / dh[k + 1]
     w[n - 1] = v[n - 1] / dh[n - 1]
     w[n] = v[n]
-    solve_banded(d, l1, l2, w, u)
+    solve_banded(mm.d, mm.l1, mm.l2, w, u)
     # out = C^-1 u : theta_i = (z_i - z_{i-1}) / dh_i
     out[0] = u[0] / dh[0]
     for k in range(1, n):
@@ -180,12 +213,13 @@ def apply_inverse(n, dh, mass, d, l1, l2, minv_diag, v, out, w, u):
 
 
 @kernel
-def quadratic_form(n, dh, mass, b0, b1, b2, minv_diag, v):
-    """v^T M v (twice the kinetic energy of the pseudo-velocity v)."""
+def quadratic_form(n, mass, mm, v):
+    """v^T M v (twice the kinetic energy of the pseudo-velocity v), M as in :func:`apply_inverse`."""
+    dh, b0, b1, b2 = mm.dh, mm.b0, mm.b1, mm.b2
     if mass == 1:
         s = 0.0
         for k in range(n + 1):
-            s += v[k] * v[k] / minv_diag[k]
+            s += v[k] * v[k] / mm.minv[k]
         return s
     # z = C v, then z^T A z with A in band storage
     m = n + 1
@@ -232,20 +266,20 @@ def diagonal_mass(n, ds, rigid_rot, beta, rigid_y, alpha, in_contact, k_wall, mi
         minv_diag[k] = 1.0 / minv_diag[k]
 
 
-STICK_RANK = 6  # stuck wall nodes whose tangential spring enters the mass (largest normal forces first)
-
-
 @kernel
-def stick_springs(n, ds, q, sn, normal, slip, mu, k_stick, mass, dh, d, l1, l2, minv, U, W, s_inv, w, u):
-    """Add the stick springs of stuck wall nodes to the mass, as a low-rank update (Woodbury).
+def stick_springs(q, ds, p, work, mass, mm):
+    """Add the stick springs of stuck wall nodes to the mass ``mass`` held in ``mm`` (a factored
+    :class:`MassArrays`), as a low-rank update (Woodbury). ``p`` RodParams (n, mu, k_stick), ``work``
+    the forces' Work record at q (sn, normal, slip).
 
     A stuck contact at node j resists with ``w k_stick`` along the x of its material point, between
     node j and its neighbour m (forces.stick_trial), whose gradient is
     ``U_c = (1 - lam) dx_j/dq + lam dx_m/dq`` (``dx_j/dq_i = -ds sin q_i`` for i < j): dense in angle
-    space, hence kept apart from the band. Fills ``W = M^-1 U^T`` and
-    ``s_inv = (diag(1 / (w k_stick)) + U W^T)^-1``; returns the rank used.
+    space, hence kept apart from the band. Fills ``mm.U``, ``mm.W = M^-1 U^T`` and
+    ``mm.s = (diag(1 / (w k_stick)) + U W^T)^-1``; returns the rank used.
     """
-    if mu <= 0.0:
+    n, sn, normal, slip, U, W = p.n, work.sn, work.normal, work.slip, mm.U, mm.W
+    if p.mu <= 0.0:
         return 0
     rank = 0
     taken = np.zeros(n + 1, dtype=np.bool_)
@@ -262,8 +296,8 @@ def stick_springs(n, ds, q, sn, normal, slip, mu, k_stick, mass, dh, d, l1, l2, 
         for i in range(n + 1):
             share = (1.0 - lam if i < best else 0.0) + (lam if i < m else 0.0)
             U[c, i] = -ds * sn[i] * share if share != 0.0 else 0.0   # sn has n entries: i = n has no share
-        spring[c] = extremum_weight(q, best, n) * k_stick
-        apply_inverse(n, dh, mass, d, l1, l2, minv, U[c], W[c], w, u)
+        spring[c] = extremum_weight(q, best, n) * p.k_stick
+        apply_inverse(n, mass, mm, U[c], W[c])
         rank += 1
     if rank == 0:
         return 0
@@ -277,7 +311,7 @@ def stick_springs(n, ds, q, sn, normal, slip, mu, k_stick, mass, dh, d, l1, l2, 
     inv = np.linalg.inv(S)
     for a_ in range(rank):
         for b_ in range(rank):
-            s_inv[a_, b_] = inv[a_, b_]
+            mm.s[a_, b_] = inv[a_, b_]
     return rank
 
 

@@ -19,7 +19,7 @@ from .forces import _generalized_forces, friction_history, work_arrays
 from .constraints import least_squares_residual, mirror, project_out, restore, scale_to_length, schur
 from .geometry import constraint_rows
 from .jit import kernel
-from .mass import (STICK_RANK, apply_inverse, assemble_banded, diagonal_mass, factor_banded, linearization,
+from .mass import (apply_inverse, assemble_banded, diagonal_mass, factor_banded, linearization, mass_arrays,
                    quadratic_form, stick_correction, stick_springs)
 from .status import CONSTRAINT_FAILED, CONVERGED, DIVERGED, MAX_ITER, Outcome
 
@@ -46,25 +46,6 @@ def _stick_energy(rank, U, k_stick, v):
     return s
 
 
-class _Mass(NamedTuple):
-    """The fictitious mass of one iteration (kernels.mass), its factors and scratch, size n+1 unless noted."""
-    dh: np.ndarray         # (n) linearized height rise per unit rotation of each segment
-    near: np.ndarray       # weight of each node's contact near a wall (mass.linearization)
-    near_prev: np.ndarray  # ... at the last iteration (the diagonal mass is rebuilt when it changes)
-    b0: np.ndarray         # banded mass A, band storage
-    b1: np.ndarray
-    b2: np.ndarray
-    d: np.ndarray          # its factors
-    l1: np.ndarray
-    l2: np.ndarray
-    minv: np.ndarray       # diagonal mass: inverse entries
-    U: np.ndarray          # (STICK_RANK, n+1) stick springs of the stuck contacts, low-rank update
-    W: np.ndarray
-    s: np.ndarray          # (STICK_RANK, STICK_RANK)
-    w: np.ndarray          # scratch of apply_inverse
-    u: np.ndarray
-
-
 class _Metric(NamedTuple):
     """The end constraints in the metric of the mass."""
     jac: np.ndarray        # (2, n+1) constraint rows d(x_B, y_B)/dq
@@ -72,14 +53,6 @@ class _Metric(NamedTuple):
     s_inv: np.ndarray      # (2, 2) (J M^-1 J^T)^-1
     mjr: np.ndarray        # ... of the position correction (mirror: x_B only, symmetrized)
     s_inv_r: np.ndarray
-
-
-@part
-def _mass_arrays(n):
-    m = n + 1
-    return _Mass(np.empty(n), np.zeros(m), np.full(m, -1.0), np.empty(m), np.empty(m), np.empty(m), np.empty(m),
-                 np.empty(m), np.empty(m), np.empty(m), np.zeros((STICK_RANK, m)), np.zeros((STICK_RANK, m)),
-                 np.zeros((STICK_RANK, STICK_RANK)), np.empty(m), np.empty(m))
 
 
 @part
@@ -107,14 +80,13 @@ def _update_mass(q, ds, p, r, xref, work, mm):
         diagonal_mass(n, ds, p.rigid_rot, p.beta, p.rigid_y, p.alpha, mm.near, p.k_wall, mm.minv)
     if xref is None:
         return 0
-    return stick_springs(n, ds, q, work.sn, work.normal, work.slip, p.mu, p.k_stick, r.mass, mm.dh, mm.d, mm.l1,
-                         mm.l2, mm.minv, mm.U, mm.W, mm.s, mm.w, mm.u)
+    return stick_springs(q, ds, p, work, r.mass, mm)
 
 
 @part
 def _apply_inverse(n, r, mm, rank, vec, out):
     """out = M^-1 vec, the stick springs included."""
-    apply_inverse(n, mm.dh, r.mass, mm.d, mm.l1, mm.l2, mm.minv, vec, out, mm.w, mm.u)
+    apply_inverse(n, r.mass, mm, vec, out)
     stick_correction(rank, mm.W, mm.s, vec, out)
 
 
@@ -151,7 +123,7 @@ def _update_metric(ds, p, r, work, mm, rank, cm, row, a):
 @part
 def _kinetic_energy(n, r, mm, rank, k_stick, v):
     """Twice the kinetic energy v^T M v in this iteration's mass, stick springs included."""
-    return quadratic_form(n, mm.dh, r.mass, mm.b0, mm.b1, mm.b2, mm.minv, v) + _stick_energy(rank, mm.U, k_stick, v)
+    return quadratic_form(n, r.mass, mm, v) + _stick_energy(rank, mm.U, k_stick, v)
 
 
 @part
@@ -267,7 +239,7 @@ def _relax(q, l, p, r, xref, tprev):
     m = n + 1
     ds = l / n
     work = work_arrays(n)
-    mm = _mass_arrays(n)
+    mm = mass_arrays(n)
     cm = _metric_arrays(m)
     Q = np.empty(m)
     Q_prev = np.zeros(m)
