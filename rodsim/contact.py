@@ -1,4 +1,4 @@
-"""Contact regions and pattern labels (names of ../shared/docs/model.md) from a nodal state.
+"""Contact regions and pattern labels (named as in docs/model.md) from a nodal state.
 
 A region is a run of contact nodes on one wall; two contact nodes belong to the same region when every
 node between them lies within ``gap_tol * h`` of that wall. Its flat length is twice the force-weighted

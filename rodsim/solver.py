@@ -67,8 +67,10 @@ def _slip_search(trial: Equilibrium, target, dlA, hist: History, rod: RodParams,
 
     F_B grows with l along a branch, and the root lies between the stuck trial and the last step's
     length (nearly frozen shape while B slips), so: bracket from there, expanding away from the trial,
-    then Illinois regula falsi. An outward search that reaches l = L means a straight rod slipping
-    with F_Bmax below its buckling load.
+    then Illinois regula falsi. A search that reaches l = L solves just past it, where F_B is the
+    buckling load: a straight rod is an equilibrium under any axial force, so it is the answer only
+    when that load is still above the target (F_Bmax below the buckling load: the rod stays straight
+    while B slips); otherwise the root lies between there and the trial.
     """
     tol = B_FORCE_RTOL * max(abs(target), 4.0 * math.pi ** 2)
     L = rod.L
@@ -78,15 +80,16 @@ def _slip_search(trial: Equilibrium, target, dlA, hist: History, rod: RodParams,
     width = max(abs(trial.l - hist.l), 1e-9)
     c = hist.l if hist.l != trial.l else trial.l - math.copysign(width, a[1])
     for k in range(1, B_MAX_EVALS + 1):
-        if c <= L + STRAIGHT_TOL:
-            if a[1] > 0:       # still too much force at the straight limit
-                return straight(solve_at(trial.q, L, dlA, hist, rod, rp), target), k
+        at_straight = c <= L + STRAIGHT_TOL
+        if at_straight:
             c = L + 2 * STRAIGHT_TOL
         guess = (b[2] if b is not None and abs(b[0] - c) < abs(a[0] - c) else a[2]).q
         eq = solve_at(guess, c, dlA, hist, rod, rp)
         retries += eq.retries
         eq = replace(eq, retries=retries)
         g = eq.FB - target
+        if at_straight and eq.converged and a[1] > 0 and g > 0:   # too much force even at the buckling load
+            return straight(solve_at(trial.q, L, dlA, hist, rod, rp), target), k + 1
         if not eq.converged or abs(g) <= tol:
             return eq, k
         if b is None:

@@ -1,4 +1,4 @@
-"""The simulator core against the facts of ../shared/docs/model.md (issue 2, 'Done when')."""
+"""The simulator core against the facts of docs/model.md (issue 2, 'Done when')."""
 import math
 
 import numpy as np

@@ -140,7 +140,7 @@ def test_a_point_is_keyed_by_the_scene_it_runs(monkeypatch):
 
 
 GUIDEWIRE = SCENARIOS / "coronary_guidewire.toml"       # [units]: channel.h, feed, ... in SI
-QUICK = {"loading.steps": 6, "solver.stability": False}
+QUICK = {"loading.steps": 6, "loading.feed": 4e-5, "solver.stability": False}   # feed in m: past first contact
 
 
 def _sets(point):
