@@ -1,66 +1,40 @@
 """Modelling choices: what each one costs and what accuracy it buys.
 
-    python benchmarks/modelling_choices.py [--quick] [--repeat 2]
+    python benchmarks/modelling_choices.py [--quick] [--repeat 3] [--json PATH] [--figure PATH]
 
-"Model no more than the scene needs": for each modelling choice, this script measures the cost (solve
-time after compilation, iterations per load step) and the accuracy in F_A, then keeps the cheapest
-choice that meets the target, 0.3% in F_A (TARGET).
+For each modelling choice this script measures the cost (solve time after compilation, iterations per
+load step) and the accuracy in F_A, and keeps the cheapest choice that meets TARGET (0.3% in F_A).
 
-Scenes.
-* The validation load curve (tests/test_validation.py, benchmarks/speed_accuracy.py): h = 0.05, rigid
-  clamp, frictionless walls, mirror symmetry, 2.8 h^2 in 28 load steps, FIRE with the banded mass,
-  tol 1e-5. Error = max over the load steps of |F_A / F_A,elastica - 1|, the elastica from
-  rodsim.theory.elastica_curve (exact, independent of the simulator).
-* The friction cycle scenarios/hysteresis.toml (mu1 = 0.2, N = 100, 2.9 h^2 in 29 steps and back):
-  loop area (metrics.compute), F_A on the loading and unloading branches compared with a reference
-  run at the finest setting, and, as an absolute check, with the elastica with friction.
+Scenes. The validation load curve (tests/test_validation.py): h = 0.05, rigid clamp, frictionless
+walls, mirror symmetry, 2.8 h^2 in 28 load steps, FIRE with the banded mass, tol 1e-5; error = max over
+the load steps of |F_A / F_A,elastica - 1| (rodsim.theory.elastica_curve). The friction cycle
+scenarios/hysteresis.toml: loop area and F_A on both branches against a reference run at the stiffest
+setting, and against the elastica with friction.
 
 Choices.
-1. Wall penalty stiffness ``walls.stiffness`` (1e4 .. 1e10) at several segment counts: error against the
-   elastica, penetration, cost. The limit k -> inf is extrapolated per load step from the two stiffest
-   converged runs (Richardson on F_A(k) = F_inf - c/k). Penetration: of the rod's smooth curve (the
-   fillet extrema the penalty acts on, recomputed from the shapes; exactly proportional to 1/k), and
-   the solver's ``max_penetration`` (node heights: at a node-centred apex it adds the corner's height
-   above the fillet, ~ds^2, independent of k).
-   The penalty's own error is |F_A(k) / F_inf - 1|; it "stops mattering" at a segment count once it
-   changes that count's error by less than NEGLIGIBLE (10%). Runs keep ``allow_unconverged = true`` so
-   that a stiffness the relaxation cannot handle shows as unconverged steps rather than a crash; such
-   runs are reported, never used for accuracy.
-2. Friction regularization ``walls.stick_stiffness`` (1e3 .. 1e9) on the friction cycle; the reference is
-   the stiffest value.
-3. Segment count: not recomputed. The error and cost per N come from benchmarks/results/speed_accuracy.json
-   (FIRE, banded mass, tol 1e-5, same scene); the power law fitted there gives the N for the target, and
-   one run at that N checks it (and enters the penalty sweep).
-4. Exactly inextensible angle coordinates against the classical alternative, implemented here: node
-   positions as DOFs (nodes A and B fixed, slope 0 at both ends by half-cell hinges), stretching energy
-   EA/2 sum (|e_i| - ds)^2 / ds, the same turning-angle bending hinges as rodsim (M_0 = 2 phi_0/ds,
-   M_i = phi_i/ds, M_n = 2 phi_n/ds, ds = l/n the rest length), penalty walls (k = 1e7) at the nodes
-   1..n-1 (the classical choice; rodsim takes contact at the extrema of its smooth fillet curve
-   instead, so in contact the two models differ by the contact model as well), the same mirror
-   restriction, relaxed by FIRE with rodsim's parameters
-   (rodsim.solver.FIRE_BITZEK_2006, FIRE 2.0 half step back, dt_max = 1, start 0.1 dt_max, floor 1e-3,
-   largest node move MAX_STEP_H h per iteration) and the classical diagonal Gershgorin mass (row sums of
-   |K| of the stretching, the Gauss-Newton bending and a bound of its moment term, the wall stiffness
-   of nodes near a wall; recomputed every iteration). No banded (stiffness-shaped) mass for this model:
-   that is rodsim's preconditioner, and the classical codes this stands for do not have it. F_A is the
-   exact derivative of the discrete energy with respect to the fed length at fixed node positions
-   (the analogue of rodsim's F_B). Feed: the material length inside is l = L + Delta_lA, so the rod's
-   compression shortens the geometric excess length: that is the extensibility error, measured
-   against the node model's own inextensible limit (Richardson per load step on F_A(EA) = F_inf + c/EA
-   from the two stiffest EA, the error falling as 1/EA); the rest of its difference to rodsim,
-   |F_inf / F_A,rodsim - 1|, is the contact model's (nodal against fillet walls). Load steps:
-   10 equal steps to 2.8 h^2 (8 in free buckling, 2 in point contact); each step starts from the last
-   shape with its heights scaled to the new length, as rodsim scales its angles. Convergence: largest
-   nodal force residual per unit length below EXT_TOL (1e-4 EI/L^2; the F_A change from 10x tighter is
-   measured and printed). rodsim runs the same 10 steps (banded and diagonal mass). The extensible
-   rod's kernels are compiled without cache (nothing written to disk); their compile time is printed.
-5. Material outside the channel and exact wall projection: rodsim models neither. The exact projection
-   is estimated by the k -> inf extrapolation of item 1; material outside (upstream of A, downstream of
-   B) is not measured.
+1. ``walls.stiffness``, at several segment counts: error, penetration (of the smooth fillet curve the
+   penalty acts on, and the solver's ``max_penetration`` at the nodes), cost. The limit k -> inf is
+   extrapolated per load step from the two stiffest converged runs (F_A(k) = F_inf - c/k); the
+   penalty stops mattering once it changes the error by less than NEGLIGIBLE. Runs keep
+   ``allow_unconverged`` so that a stiffness the relaxation cannot handle is reported as unconverged
+   steps, never used for accuracy.
+2. ``walls.stick_stiffness`` on the friction cycle, against the stiffest value.
+3. ``rod.segments``: error and cost per N from benchmarks/results/speed_accuracy.json; its power law
+   gives the N for the target, which one run checks (and which enters sweep 1).
+4. rodsim's exactly inextensible angles against the extensible node-position rod of
+   benchmarks/peers/extensible_rod.py (the model is described there), over EA, on 10 equal load steps
+   to 2.8 h^2 (rodsim runs them with the banded and the diagonal mass). The extensibility error is
+   measured against the node model's own EA -> inf limit (F_A(EA) = F_inf + c/EA from the two stiffest
+   EA); the rest of its difference to rodsim is the contact model's (nodal against fillet walls).
+   The F_A change from a tighter residual is measured for both models.
+5. Exact wall projection (estimated by the k -> inf limit of 1) and material outside the channel (not
+   modelled, not measured).
 
-Writes benchmarks/results/modelling_choices.json (``--quick``: modelling_choices_quick.json) and
-media/modelling_choices.png (``--quick``: none unless ``--figure``); prints markdown tables and the
-conclusions derived from this run. One run, shared machine: compare ratios, not absolute times.
+Writes benchmarks/results/modelling_choices.json (``--quick``: modelling_choices_quick.json; its
+``summary_table`` is the table of docs/performance.md, via docs/generate.py) and
+media/modelling_choices.png (``--quick``: only with ``--figure``); prints one line per run, the summary
+table and the conclusions (the JSON's ``text``). One run on a shared machine: compare ratios, not
+absolute times.
 """
 from __future__ import annotations
 
@@ -73,13 +47,13 @@ import time
 from pathlib import Path
 
 import numpy as np
-from numba import njit
 
 import rodsim
-import rodsim.solver as rsolver
 from rodsim import metrics
 from rodsim.kernels.fillet import extremum_weight, fillet_offset
 from rodsim.theory import elastica_curve
+
+from peers import extensible_rod as ext   # benchmarks/peers: this script's directory is on sys.path
 
 ROOT = Path(__file__).resolve().parents[1]
 H = 0.05
@@ -102,8 +76,6 @@ EXT_EA = [1e4, 1e5, 1e6, 1e7, 1e8]
 QUICK_EXT_N = [50]
 QUICK_EXT_EA = [1e4, 1e6, 1e8]
 EXT_STEPS = 10
-EXT_TOL = 1e-4          # nodal force residual per unit length, EI/L^2
-EXT_MAX_ITER = 3_000_000
 REPEAT_BELOW_S = 2.0    # runs slower than this are not repeated
 
 
@@ -306,7 +278,7 @@ def stick_sweep(ks, repeat):
                   "feed": base.loading.feed, "steps_each_way": base.loading.steps, "tol": base.solver.tol,
                   "reference_stick_stiffness": ref["stick_stiffness"], "theory_s": theory_s,
                   "theory_error": theory_error}
-    return rows, curves, dlA, theory, scene_info
+    return rows, scene_info
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -354,400 +326,107 @@ def segment_count(repeat, theory):
 
 
 # ---------------------------------------------------------------------------------------------------
-# 4. the classical alternative: node coordinates with stiff stretching springs
+# 4. exactly inextensible angles against the extensible node-position rod (benchmarks/peers)
 # ---------------------------------------------------------------------------------------------------
 
-_NEAR_WALL = 0.01          # as rodsim.kernels.relax: nodes this close (fraction of h) get the wall in the mass
-_FIRE_DT_FLOOR = 1e-3      # as rodsim.kernels.relax
-_SQRT2 = math.sqrt(2.0)
+def rodsim_rows(n, theory, repeat):
+    """rodsim on the extensible rod's load steps, banded and diagonal mass."""
+    rows = {}
+    for mass in ("banded", "diagonal"):
+        # the denominators of the ratios: cheap, so best of 3x more runs against the shared machine's noise
+        r, times = run(validation_scene(n, steps=EXT_STEPS, mass=mass), 3 * repeat)
+        fa = np.asarray(r.history["FA"], float)
+        rows[(n, mass)] = {"segments": n, "mass": mass, "FA": fa.tolist(), **stats_of(r, times),
+                           "time_per_equilibrium_s": min(times) / EXT_STEPS,
+                           "cpu_per_equilibrium_s": r.cpu_s / EXT_STEPS,
+                           "max_rel_error_FA": float(np.max(np.abs(fa / theory - 1.0)))}
+    return rows
 
 
-@njit(cache=False)
-def ext_forces(X, n, ds0, EA, h, k_wall, F, moment):
-    """F = -dE/dX of the extensible rod (X[2j], X[2j+1] = x_j, y_j; F of the fixed nodes 0 and n are
-    reactions). Returns (E_bend, E_stretch, E_wall, sum_i EA (eps_i + eps_i^2 / 2)).
-
-    Bending: turning angles phi_i between consecutive edges (phi_0 against the hole's direction (1, 0),
-    phi_n against the clamp's), E = phi_0^2/ds0 + sum phi_i^2/(2 ds0) + phi_n^2/ds0: rodsim's hinges.
-    ``moment[j]`` = dE_bend/dtheta_j of edge j (used by the mass)."""
-    for k in range(2 * (n + 1)):
-        F[k] = 0.0
-    e_b = 0.0
-    e_s = 0.0
-    s_eps = 0.0
-    kb = 1.0 / ds0
-    th_prev = 0.0
-    m_prev = 0.0
-    th = 0.0
-    for i in range(n + 1):
-        if i < n:
-            ex = X[2 * i + 2] - X[2 * i]
-            ey = X[2 * i + 3] - X[2 * i + 1]
-            c = math.cos(th_prev)
-            s = math.sin(th_prev)
-            phi = math.atan2(c * ey - s * ex, c * ex + s * ey)
-            th = th_prev + phi
-            k = 2.0 * kb if i == 0 else kb
-        else:
-            phi = -th_prev
-            k = 2.0 * kb
-        m = k * phi
-        e_b += 0.5 * k * phi * phi
-        if i > 0:
-            j = i - 1                                  # edge j = i - 1: dE/dtheta_j = M_j - M_{j+1}
-            ex = X[2 * j + 2] - X[2 * j]
-            ey = X[2 * j + 3] - X[2 * j + 1]
-            l2 = ex * ex + ey * ey
-            t = m_prev - m
-            moment[j] = t
-            gx = -ey / l2                              # d theta_j / d e_j
-            gy = ex / l2
-            lam = math.sqrt(l2)
-            eps = (lam - ds0) / ds0
-            e_s += 0.5 * EA * eps * eps * ds0
-            s_eps += EA * (eps + 0.5 * eps * eps)
-            tn = EA * eps                              # tension
-            fx = t * gx + tn * ex / lam                # dE/de_j
-            fy = t * gy + tn * ey / lam
-            F[2 * j + 2] -= fx
-            F[2 * j + 3] -= fy
-            F[2 * j] += fx
-            F[2 * j + 1] += fy
-        if i < n:
-            th_prev = th
-        m_prev = m
-    e_w = 0.0
-    for j in range(1, n):
-        y = X[2 * j + 1]
-        pen = abs(y) - h
-        if pen > 0.0:
-            F[2 * j + 1] -= (1.0 if y > 0.0 else -1.0) * k_wall * pen
-            e_w += 0.5 * k_wall * pen * pen
-    return e_b, e_s, e_w, s_eps
-
-
-@njit(cache=False)
-def ext_gershgorin(X, n, ds0, EA, h, k_wall, moment, minv):
-    """Inverse diagonal masses: Gershgorin row sums of |K|, K = stretching (EA/ds0 u u^T + |N|/lam (I - u u^T)
-    per edge) + bending (Gauss-Newton k g g^T per hinge, plus |M| |d2 theta/de2| <= |M| sqrt2/lam^2) + the
-    wall stiffness of nodes within 1% of h from a wall (as rodsim's diagonal mass)."""
-    m = 2 * (n + 1)
-    for k in range(m):
-        minv[k] = 0.0
-    kb = 1.0 / ds0
-    for j in range(n):
-        ex = X[2 * j + 2] - X[2 * j]
-        ey = X[2 * j + 3] - X[2 * j + 1]
-        lam = math.sqrt(ex * ex + ey * ey)
-        ux = ex / lam
-        uy = ey / lam
-        a = EA / ds0
-        g = abs(EA * (lam - ds0) / ds0) / lam
-        kxx = a * ux * ux + g * (1.0 - ux * ux)
-        kyy = a * uy * uy + g * (1.0 - uy * uy)
-        kxy = abs((a - g) * ux * uy)
-        b = 2.0 * abs(moment[j]) * _SQRT2 / (lam * lam)
-        minv[2 * j] += 2.0 * (kxx + kxy) + b
-        minv[2 * j + 1] += 2.0 * (kyy + kxy) + b
-        minv[2 * j + 2] += 2.0 * (kxx + kxy) + b
-        minv[2 * j + 3] += 2.0 * (kyy + kxy) + b
-    gv = np.zeros(6)
-    for i in range(n + 1):
-        k = 2.0 * kb if (i == 0 or i == n) else kb
-        for c in range(6):
-            gv[c] = 0.0
-        if i < n:                                      # + d theta_i: edge i = (p_i, p_{i+1})
-            ex = X[2 * i + 2] - X[2 * i]
-            ey = X[2 * i + 3] - X[2 * i + 1]
-            l2 = ex * ex + ey * ey
-            gv[4] += -ey / l2
-            gv[5] += ex / l2
-            gv[2] += ey / l2
-            gv[3] -= ex / l2
-        if i > 0:                                      # - d theta_{i-1}: edge i-1 = (p_{i-1}, p_i)
-            ex = X[2 * i] - X[2 * i - 2]
-            ey = X[2 * i + 1] - X[2 * i - 1]
-            l2 = ex * ex + ey * ey
-            gv[2] += ey / l2
-            gv[3] -= ex / l2
-            gv[0] += -ey / l2
-            gv[1] += ex / l2
-        tot = 0.0
-        for c in range(6):
-            tot += abs(gv[c])
-        for c in range(6):
-            node = i - 1 + c // 2
-            if 0 <= node <= n:
-                minv[2 * node + (c % 2)] += k * abs(gv[c]) * tot
-    for j in range(1, n):
-        if abs(X[2 * j + 1]) > h * (1.0 - _NEAR_WALL):
-            minv[2 * j + 1] += k_wall
-    for k in range(m):
-        minv[k] = 1.0 / minv[k] if minv[k] > 0.0 else 0.0
-
-
-@njit(cache=False)
-def _ext_mirror(v, n, L, positions):
-    """Mirror symmetry about x = L/2 (node j <-> n - j): positions (x, y) -> (L - x, y), vectors
-    (vx, vy) -> (-vx, vy)."""
-    for j in range(n // 2 + 1):
-        k = n - j
-        if k == j:
-            v[2 * j] = 0.5 * L if positions else 0.0
-            continue
-        if positions:
-            xs = 0.5 * (v[2 * j] + (L - v[2 * k]))
-            v[2 * j] = xs
-            v[2 * k] = L - xs
-        else:
-            xs = 0.5 * (v[2 * j] - v[2 * k])
-            v[2 * j] = xs
-            v[2 * k] = -xs
-        ys = 0.5 * (v[2 * j + 1] + v[2 * k + 1])
-        v[2 * j + 1] = ys
-        v[2 * k + 1] = ys
-
-
-@njit(cache=False)
-def ext_relax(X, n, l, L, EA, h, k_wall, tol, dt_max, nmin, finc, fdec, alpha0, falpha, max_iter, mirror,
-              max_step):
-    """Relax node positions X (nodes 0 and n fixed) at fed length l with FIRE and the diagonal mass,
-    exactly as rodsim.kernels.relax does with angles. Returns (status 0 converged / 1 iteration limit /
-    2 diverged, iterations, residual, F_A, capped moves, force evaluations)."""
-    m = 2 * (n + 1)
-    ds0 = l / n
-    F = np.zeros(m)
-    a = np.zeros(m)
-    v = np.zeros(m)
-    minv = np.zeros(m)
-    moment = np.zeros(n)
-    dt = 0.1 * dt_max
-    alpha = alpha0
-    npos = 0
-    capped = 0
-    residual = np.inf
-    if mirror:
-        _ext_mirror(X, n, L, True)
-    for it in range(max_iter + 1):
-        e_b, e_s, e_w, s_eps = ext_forces(X, n, ds0, EA, h, k_wall, F, moment)
-        F[0] = 0.0
-        F[1] = 0.0
-        F[2 * n] = 0.0
-        F[2 * n + 1] = 0.0
-        residual = 0.0
-        for k in range(m):
-            if abs(F[k]) > residual:
-                residual = abs(F[k])
-        residual /= ds0
-        if not np.isfinite(residual):
-            return 2, it, residual, np.nan, capped, it + 1
-        if residual < tol:
-            return 0, it, residual, -(s_eps + e_b / ds0) / n, capped, it + 1
-        if it == max_iter:
+def best_path(n, ea, dl, repeat):
+    """Best-of-``repeat`` load path of the extensible rod (slow paths once), as :func:`run` for rodsim."""
+    steps, runs = None, []
+    for _ in range(repeat):
+        st = ext.path(n, ea, dl, H, k_wall=DEFAULT_K)
+        runs.append(sum(s["solve_s"] for s in st))
+        if steps is None or runs[-1] < sum(s["solve_s"] for s in steps):
+            steps = st
+        if runs[-1] > REPEAT_BELOW_S:
             break
-        ext_gershgorin(X, n, ds0, EA, h, k_wall, moment, minv)
-        for k in range(m):
-            a[k] = F[k] * minv[k]
-        if mirror:
-            _ext_mirror(a, n, L, False)
-            _ext_mirror(v, n, L, False)
-        power = 0.0
-        for k in range(m):
-            power += F[k] * v[k]
-        if power > 0.0:
-            vn = 0.0
-            an = 0.0
-            for k in range(m):
-                vn += v[k] * v[k]
-                an += a[k] * a[k]
-            scale = math.sqrt(vn / an) if an > 0.0 else 0.0
-            for k in range(m):
-                v[k] = (1.0 - alpha) * v[k] + alpha * scale * a[k]
-            if npos > nmin:
-                dt = min(dt * finc, dt_max)
-                alpha *= falpha
-            npos += 1
-        else:                                          # FIRE 2.0: half step back over the overshoot
-            for k in range(m):
-                X[k] -= 0.5 * dt * v[k]
-                v[k] = 0.0
-            dt = max(dt * fdec, _FIRE_DT_FLOOR * dt_max)
-            alpha = alpha0
-            npos = 0
-        for k in range(m):
-            v[k] += dt * a[k]
-        big = 0.0
-        for j in range(n + 1):
-            d = dt * math.sqrt(v[2 * j] * v[2 * j] + v[2 * j + 1] * v[2 * j + 1])
-            if d > big:
-                big = d
-        shrink = 1.0
-        if big > max_step:
-            shrink = max_step / big
-            capped += 1
-        for k in range(m):
-            X[k] += shrink * dt * v[k]
-        if mirror:
-            _ext_mirror(X, n, L, True)
-    return 1, max_iter, residual, np.nan, capped, max_iter + 1
+    return steps, runs
 
 
-def _ext_energy(X, n, l, EA, k_wall):
-    F, mo = np.zeros(2 * (n + 1)), np.zeros(n)
-    e_b, e_s, e_w, s_eps = ext_forces(X, n, l / n, EA, H, k_wall, F, mo)
-    return e_b + e_s + e_w, F, -(s_eps + e_b / (l / n)) / n
+def ext_row(n, ea, dl, theory, free, rod_rows, repeat):
+    steps, runs = best_path(n, ea, dl, repeat)
+    ref_fa = np.array(rod_rows[(n, "banded")]["FA"])
+    fa = np.array([s["FA"] for s in steps])
+    conv = all(s["status"] == ext.CONVERGED for s in steps)
+    geo = np.array([s["geometric_excess"] for s in steps])
+    err = np.abs(fa / theory - 1.0)
+    # the same error with the elastica at the rod's actual (compressed) excess length
+    pos = geo > 0
+    th_geo = np.full(dl.size, np.nan)
+    if pos.any():
+        th_geo[pos] = elastica_curve(H, geo[pos]).FA
+    row = {"segments": n, "EA": ea, "converged": conv, "steps": steps,
+           "time_per_equilibrium_s": float(np.mean([s["solve_s"] for s in steps])),
+           "cpu_per_equilibrium_s": float(np.mean([s["cpu_s"] for s in steps])), "path_solve_s_all": runs,
+           "iterations_per_step": float(np.mean([s["iterations"] for s in steps])),
+           "max_rel_error_FA": float(err.max()) if conv else None,
+           "max_rel_error_FA_free": float(err[free].max()) if conv else None,
+           "max_rel_error_FA_contact": float(err[~free].max()) if conv else None,
+           "FA": fa.tolist(),
+           "difference_to_rodsim_FA": float(np.max(np.abs(fa / ref_fa - 1.0))) if conv else None,
+           "max_rel_error_FA_at_geometric_excess": (float(np.nanmax(np.abs(fa / th_geo - 1.0)))
+                                                    if conv and pos.all() else None),
+           "max_strain": max(s["max_strain"] for s in steps),
+           "capped_moves": sum(s["capped_moves"] for s in steps)}
+    for mass in ("banded", "diagonal"):
+        row[f"time_ratio_to_rodsim_{mass}"] = row["time_per_equilibrium_s"] / rod_rows[(n, mass)]["time_per_equilibrium_s"]
+        row[f"cpu_ratio_to_rodsim_{mass}"] = row["cpu_per_equilibrium_s"] / rod_rows[(n, mass)]["cpu_per_equilibrium_s"]
+    print(f"  N={n:4d} EA={ea:.0e}: err {row['max_rel_error_FA']} vs rodsim {row['difference_to_rodsim_FA']} "
+          f"{1e3 * row['time_per_equilibrium_s']:.1f} ms/eq ({row['time_ratio_to_rodsim_banded']:.0f}x rodsim) "
+          f"{row['iterations_per_step']:.0f} it/step", flush=True)
+    return row
 
 
-def ext_self_check():
-    """Finite-difference checks of the extensible rod: forces = -dE/dX, F_A = dE/dl at fixed X."""
-    rng = np.random.default_rng(1)
-    n, l, EA, k = 12, 1.004, 1e4, 1e5
-    xs = np.linspace(0.0, 1.0, n + 1)
-    ys = 0.06 * np.sin(np.pi * xs) + 0.002 * rng.standard_normal(n + 1)   # past the walls at 0.05: contact
-    xs[1:-1] += 0.003 * rng.standard_normal(n - 1)
-    ys[0] = ys[-1] = 0.0
-    X = np.zeros(2 * (n + 1))
-    X[0::2], X[1::2] = xs, ys
-    _, F, FA = _ext_energy(X, n, l, EA, k)
-    eps, worst = 1e-7, 0.0
-    for c in range(2, 2 * n):
-        Xp, Xm = X.copy(), X.copy()
-        Xp[c] += eps
-        Xm[c] -= eps
-        fd = -(_ext_energy(Xp, n, l, EA, k)[0] - _ext_energy(Xm, n, l, EA, k)[0]) / (2 * eps)
-        worst = max(worst, abs(fd - F[c]) / max(np.abs(F).max(), 1e-30))
-    fa_fd = (_ext_energy(X, n, l + 1e-7, EA, k)[0] - _ext_energy(X, n, l - 1e-7, EA, k)[0]) / 2e-7
-    return {"force_rel_error": worst, "FA_rel_error": abs(fa_fd / FA - 1.0)}
+def node_model_limit(n, rows, ref_fa, theory, free):
+    """The node model's inextensible limit: Richardson per load step on F_A(EA) = F_inf + c/EA from the two
+    stiffest converged EA, and its difference to rodsim (the contact model's: nodal against fillet walls).
+    None with fewer than two converged EA."""
+    good = sorted((r for r in rows if r["segments"] == n and r["converged"]), key=lambda r: r["EA"])
+    if len(good) < 2:
+        return None
+    ea_a, ea_b = good[-2]["EA"], good[-1]["EA"]
+    fa_a, fa_b = np.array(good[-2]["FA"]), np.array(good[-1]["FA"])
+    limit = fa_b + (fa_b - fa_a) / (ea_b / ea_a - 1.0)
+    d = np.abs(limit / ref_fa - 1.0)
+    row = {"segments": n, "extrapolated_from_EA": [ea_a, ea_b], "FA": limit.tolist(),
+           "contact_model_difference_FA": float(d.max()),
+           "contact_model_difference_FA_free": float(d[free].max()) if free.any() else None,
+           "contact_model_difference_FA_contact": float(d[~free].max()) if (~free).any() else None,
+           "max_rel_error_FA": float(np.max(np.abs(limit / theory - 1.0)))}
+    print(f"  N={n:4d} EA -> inf (from {ea_a:.0e}, {ea_b:.0e}): error {row['max_rel_error_FA']:.2e}, "
+          f"vs rodsim (nodal against fillet walls) {d[free].max() if free.any() else 0:.1e} free, "
+          f"{d[~free].max():.1e} in contact", flush=True)
+    return limit, row
 
 
-def ext_path(n, EA, dlAs, tol=EXT_TOL, k_wall=DEFAULT_K):
-    """The extensible rod along the load steps dlAs, each from the last shape (heights scaled so that
-    the geometric excess length grows by the feed increment, as rodsim scales its angles)."""
-    fire = rsolver.FIRE_BITZEK_2006
-    dt_max = rodsim.scene.DEFAULT_DT["fire"]
-    max_step = rsolver.MAX_STEP_H * H
-    X = np.zeros(2 * (n + 1))
-    X[0::2] = np.linspace(0.0, 1.0, n + 1)
-    steps, prev = [], None
-    for dl in dlAs:
-        xs, ys = X[0::2], X[1::2]
-        geo = float(np.sum(np.hypot(np.diff(xs), np.diff(ys)))) - 1.0
-        if prev is None or geo <= 1e-12:               # first clamped-clamped mode with excess length dl
-            X[1::2] = math.sqrt(4.0 * dl) / math.pi * 0.5 * (1.0 - np.cos(2.0 * np.pi * xs))
-        else:
-            X[1::2] *= math.sqrt(max(geo + dl - prev, 1e-12) / geo)
-        prev = dl
-        t0, c0 = time.perf_counter(), time.thread_time()
-        status, it, res, FA, capped, nev = ext_relax(X, n, 1.0 + dl, 1.0, EA, H, k_wall, tol, dt_max, *fire,
-                                                     EXT_MAX_ITER, True, max_step)
-        t, cpu = time.perf_counter() - t0, time.thread_time() - c0
-        xs, ys = X[0::2], X[1::2]
-        seg = np.hypot(np.diff(xs), np.diff(ys))
-        steps.append({"dlA": float(dl), "status": int(status), "iterations": int(it), "residual": float(res),
-                      "FA": float(FA), "capped_moves": int(capped), "solve_s": t, "cpu_s": cpu,
-                      "geometric_excess": float(seg.sum() - 1.0),
-                      "max_strain": float(np.max(np.abs(seg / ((1.0 + dl) / n) - 1.0))),
-                      "max_penetration_h": float(max(0.0, np.max(np.abs(ys)) - H) / H)})
-    return steps
+def tolerance_check(n, dl, rod_fa):
+    """F_A change with a 10x tighter residual (extensible rod, EA = 1e6) and 100x (rodsim)."""
+    ea = 1e6
+    loose = np.array([s["FA"] for s in ext.path(n, ea, dl, H, tol=ext.TOL, k_wall=DEFAULT_K)])
+    tight = np.array([s["FA"] for s in ext.path(n, ea, dl, H, tol=ext.TOL / 10, k_wall=DEFAULT_K)])
+    r_tight = rodsim.simulate(validation_scene(n, steps=EXT_STEPS, tol=TOL / 100))
+    return {"extensible": {"segments": n, "EA": ea, "tol": ext.TOL, "tighter": ext.TOL / 10,
+                           "max_rel_change_FA": float(np.max(np.abs(loose / tight - 1.0)))},
+            "rodsim": {"segments": n, "tol": TOL, "tighter": TOL / 100,
+                       "max_rel_change_FA": float(np.max(np.abs(np.asarray(rod_fa) / r_tight.history["FA"] - 1.0)))}}
 
 
-def extensible(ns, eas, repeat):
-    dl = FEED_H2 * H * H * np.arange(1, EXT_STEPS + 1) / EXT_STEPS
-    theory = elastica_curve(H, dl).FA
-    free = dl < elastica_curve(H, dl).transitions[0]["dlA"]     # before the elastica's first contact
-    t0 = time.perf_counter()
-    X = np.zeros(34)
-    X[0::2] = np.linspace(0.0, 1.0, 17)
-    X[1::2] = 0.01 * np.sin(np.pi * X[0::2])
-    ext_relax(X, 16, 1.001, 1.0, 1e6, H, DEFAULT_K, 1e-4, 1.0, 5, 1.1, 0.5, 0.1, 0.99, 2, True, 0.005)
-    compile_s = time.perf_counter() - t0
-    check = ext_self_check()
-    print(f"  extensible rod: compile {compile_s:.1f} s; finite-difference check: forces {check['force_rel_error']:.1e}, "
-          f"F_A {check['FA_rel_error']:.1e} (relative)", flush=True)
-    rows, rod_rows, inf_rows = [], {}, {}
-    for n in ns:
-        for mass in ("banded", "diagonal"):
-            # the denominators of the ratios: cheap, so best of 3x more runs against the shared machine's noise
-            r, times = run(validation_scene(n, steps=EXT_STEPS, mass=mass), 3 * repeat)
-            fa = np.asarray(r.history["FA"], float)
-            rod_rows[(n, mass)] = {"segments": n, "mass": mass, "FA": fa.tolist(), **stats_of(r, times),
-                                   "time_per_equilibrium_s": min(times) / EXT_STEPS,
-                                   "cpu_per_equilibrium_s": r.cpu_s / EXT_STEPS,
-                                   "max_rel_error_FA": float(np.max(np.abs(fa / theory - 1.0)))}
-        ref_fa = np.array(rod_rows[(n, "banded")]["FA"])
-        for ea in eas:
-            steps, runs = None, []
-            for _ in range(repeat):                      # best of repeat (slow paths once), as for rodsim
-                st = ext_path(n, ea, dl)
-                runs.append(sum(s["solve_s"] for s in st))
-                if steps is None or runs[-1] < sum(s["solve_s"] for s in steps):
-                    steps = st
-                if runs[-1] > REPEAT_BELOW_S:
-                    break
-            fa = np.array([s["FA"] for s in steps])
-            conv = all(s["status"] == 0 for s in steps)
-            geo = np.array([s["geometric_excess"] for s in steps])
-            err = np.abs(fa / theory - 1.0)
-            # the same error with the elastica at the rod's actual (compressed) excess length
-            pos = geo > 0
-            th_geo = np.full(dl.size, np.nan)
-            if pos.any():
-                th_geo[pos] = elastica_curve(H, geo[pos]).FA
-            row = {"segments": n, "EA": ea, "converged": conv, "steps": steps,
-                   "time_per_equilibrium_s": float(np.mean([s["solve_s"] for s in steps])),
-                   "cpu_per_equilibrium_s": float(np.mean([s["cpu_s"] for s in steps])), "path_solve_s_all": runs,
-                   "iterations_per_step": float(np.mean([s["iterations"] for s in steps])),
-                   "max_rel_error_FA": float(err.max()) if conv else None,
-                   "max_rel_error_FA_free": float(err[free].max()) if conv else None,
-                   "max_rel_error_FA_contact": float(err[~free].max()) if conv else None,
-                   "FA": fa.tolist(),
-                   "difference_to_rodsim_FA": float(np.max(np.abs(fa / ref_fa - 1.0))) if conv else None,
-                   "max_rel_error_FA_at_geometric_excess": (float(np.nanmax(np.abs(fa / th_geo - 1.0)))
-                                                            if conv and pos.all() else None),
-                   "max_strain": max(s["max_strain"] for s in steps),
-                   "capped_moves": sum(s["capped_moves"] for s in steps)}
-            for mass in ("banded", "diagonal"):
-                row[f"time_ratio_to_rodsim_{mass}"] = row["time_per_equilibrium_s"] / rod_rows[(n, mass)]["time_per_equilibrium_s"]
-                row[f"cpu_ratio_to_rodsim_{mass}"] = row["cpu_per_equilibrium_s"] / rod_rows[(n, mass)]["cpu_per_equilibrium_s"]
-            rows.append(row)
-            print(f"  N={n:4d} EA={ea:.0e}: err {row['max_rel_error_FA']} vs rodsim {row['difference_to_rodsim_FA']} "
-                  f"{1e3 * row['time_per_equilibrium_s']:.1f} ms/eq ({row['time_ratio_to_rodsim_banded']:.0f}x rodsim) "
-                  f"{row['iterations_per_step']:.0f} it/step", flush=True)
-        # the node model's inextensible limit: Richardson per load step on F_A(EA) = F_inf + c/EA from the two
-        # stiffest converged EA; the extensibility error is measured against it, the rest of the difference
-        # to rodsim (F_inf against rodsim) is the contact model's: nodal walls here, fillet walls in rodsim
-        good = sorted((r for r in rows if r["segments"] == n and r["converged"]), key=lambda r: r["EA"])
-        limit = None
-        if len(good) >= 2:
-            ea_a, ea_b = good[-2]["EA"], good[-1]["EA"]
-            fa_a, fa_b = np.array(good[-2]["FA"]), np.array(good[-1]["FA"])
-            limit = fa_b + (fa_b - fa_a) / (ea_b / ea_a - 1.0)
-            d = np.abs(limit / ref_fa - 1.0)
-            inf_rows[n] = {"segments": n, "extrapolated_from_EA": [ea_a, ea_b], "FA": limit.tolist(),
-                           "contact_model_difference_FA": float(d.max()),
-                           "contact_model_difference_FA_free": float(d[free].max()) if free.any() else None,
-                           "contact_model_difference_FA_contact": float(d[~free].max()) if (~free).any() else None,
-                           "max_rel_error_FA": float(np.max(np.abs(limit / theory - 1.0)))}
-            rod_rows[(n, "banded")]["node_model_limit"] = inf_rows[n]
-            print(f"  N={n:4d} EA -> inf (from {ea_a:.0e}, {ea_b:.0e}): error {inf_rows[n]['max_rel_error_FA']:.2e}, "
-                  f"vs rodsim (nodal against fillet walls) {d[free].max() if free.any() else 0:.1e} free, "
-                  f"{d[~free].max():.1e} in contact", flush=True)
-        for r in rows:
-            if r["segments"] == n:
-                r["extensibility_error_FA"] = (float(np.max(np.abs(np.array(r["FA"]) / limit - 1.0)))
-                                               if r["converged"] and limit is not None else None)
-    # tolerance check: F_A change with a 10x tighter residual (extensible rod) and 100x (rodsim)
-    n0, ea0 = ns[0], 1e6
-    loose = np.array([s["FA"] for s in ext_path(n0, ea0, dl, tol=EXT_TOL)])
-    tight = np.array([s["FA"] for s in ext_path(n0, ea0, dl, tol=EXT_TOL / 10)])
-    r_tight = rodsim.simulate(validation_scene(n0, steps=EXT_STEPS, tol=TOL / 100))
-    tol_check = {"extensible": {"segments": n0, "EA": ea0, "tol": EXT_TOL, "tighter": EXT_TOL / 10,
-                                "max_rel_change_FA": float(np.max(np.abs(loose / tight - 1.0)))},
-                 "rodsim": {"segments": n0, "tol": TOL, "tighter": TOL / 100,
-                            "max_rel_change_FA": float(np.max(np.abs(np.array(rod_rows[(n0, "banded")]["FA"])
-                                                                     / r_tight.history["FA"] - 1.0)))}}
-    # extensibility error against EA (log-log slope; -1 expected: the strain is F/EA); the stiffest EA is left
-    # out: its error follows from the extrapolation's own 1/EA assumption
+def extensibility_slopes(ns, rows):
+    """Log-log slope of the extensibility error in EA per N (-1 expected: the strain is F/EA), over
+    EA >= 1e6 without the stiffest EA, whose error follows from the extrapolation's own 1/EA assumption."""
     slopes = {}
     for n in ns:
         top = max((r["EA"] for r in rows if r["segments"] == n and r["converged"]), default=None)
@@ -755,21 +434,75 @@ def extensible(ns, eas, repeat):
                and r["extensibility_error_FA"] and r["EA"] >= 1e6 and r["EA"] < top]
         if len(pts) >= 2:
             slopes[n] = float(np.polyfit(np.log([p[0] for p in pts]), np.log([p[1] for p in pts]), 1)[0])
+    return slopes
+
+
+def extensible(ns, eas, repeat):
+    dl = FEED_H2 * H * H * np.arange(1, EXT_STEPS + 1) / EXT_STEPS
+    curve = elastica_curve(H, dl)
+    theory = curve.FA
+    free = dl < curve.transitions[0]["dlA"]                 # before the elastica's first contact
+    compile_s = ext.compile_kernels(H, DEFAULT_K)
+    check = ext.self_check()
+    print(f"  extensible rod: compile {compile_s:.1f} s; finite-difference check: forces {check['force_rel_error']:.1e}, "
+          f"F_A {check['FA_rel_error']:.1e} (relative)", flush=True)
+    rows, rod_rows, inf_rows = [], {}, {}
+    for n in ns:
+        rod_rows.update(rodsim_rows(n, theory, repeat))
+        ref_fa = np.array(rod_rows[(n, "banded")]["FA"])
+        rows += [ext_row(n, ea, dl, theory, free, rod_rows, repeat) for ea in eas]
+        found = node_model_limit(n, rows, ref_fa, theory, free)
+        limit = None
+        if found is not None:
+            limit, inf_rows[n] = found
+            rod_rows[(n, "banded")]["node_model_limit"] = inf_rows[n]
+        for r in rows:
+            if r["segments"] == n:
+                r["extensibility_error_FA"] = (float(np.max(np.abs(np.array(r["FA"]) / limit - 1.0)))
+                                               if r["converged"] and limit is not None else None)
+    tol_check = tolerance_check(ns[0], dl, rod_rows[(ns[0], "banded")]["FA"])
+    slopes = extensibility_slopes(ns, rows)
     scene = {"h": H, "feed_h2": FEED_H2, "steps": EXT_STEPS, "dlA_h2": (dl / H / H).tolist(), "wall_stiffness": DEFAULT_K,
-             "ext_tol": EXT_TOL, "rodsim_tol": TOL, "mirror": True, "ext_compile_s": compile_s,
-             "ext_max_iter": EXT_MAX_ITER, "walls": "nodal penalty at nodes 1..n-1 (rodsim: fillet extrema)",
+             "ext_tol": ext.TOL, "rodsim_tol": TOL, "mirror": True, "ext_compile_s": compile_s,
+             "ext_max_iter": ext.MAX_ITER, "walls": "nodal penalty at nodes 1..n-1 (rodsim: fillet extrema)",
              "inextensible_limit": {str(n): v for n, v in inf_rows.items()}}
     return rows, rod_rows, scene, tol_check, slopes, check
 
 
 # ---------------------------------------------------------------------------------------------------
-# summary
+# conclusions: the JSON's ``conclusions`` and ``text``
 # ---------------------------------------------------------------------------------------------------
 
 def conclusions(wall_rows, limit, stick_rows, seg, ext_rows, rod_rows, ext_slopes, tol_check, tight):
+    """(the derived numbers, one paragraph per choice), from this run's rows."""
     out, text = {}, []
+    t, best = wall_conclusions(out, wall_rows, limit, tight)
+    text.append(t)
+    text.append(stick_conclusions(out, stick_rows))
+    if not seg.get("missing"):
+        text.append(segment_text(seg))
+    if ext_rows:
+        text.append(extensible_conclusions(out, ext_rows, rod_rows, ext_slopes, tol_check))
+    text.append(exact_wall_conclusions(out, limit, best))
+    return out, text
+
+
+def _ratio_to_default(ok, key):
+    """Per stiffness: ``key`` relative to the run at DEFAULT_K of the same N, geometric mean over N."""
+    ratios = {}
+    for n in sorted({r["segments"] for r in ok}):
+        base = next((r for r in ok if r["segments"] == n and r["stiffness"] == DEFAULT_K), None)
+        if base:
+            for r in ok:
+                if r["segments"] == n:
+                    ratios.setdefault(r["stiffness"], []).append(r[key] / base[key])
+    return {f"{k:.0e}": geomean(v) for k, v in sorted(ratios.items())}
+
+
+def wall_conclusions(out, wall_rows, limit, tight):
+    """Choice 1: fills ``out``; returns (its paragraph, the cheapest run of the sweep meeting the target)."""
     ok = [r for r in wall_rows if usable(r)]
-    # 1. penalty: cheapest (N, k) of the sweep meeting the target; per k, is the target reachable?
+    # cheapest (N, k) of the sweep meeting the target; per k, is the target reachable?
     meet = [r for r in ok if r["max_rel_error_FA"] <= TARGET]
     best = min(meet, key=lambda r: r["solve_s"]) if meet else None
     out["cheapest_wall_run_meeting_target"] = best and {k: best[k] for k in ("segments", "stiffness", "solve_s",
@@ -786,58 +519,9 @@ def conclusions(wall_rows, limit, stick_rows, seg, ext_rows, rod_rows, ext_slope
         m = [r for r in meet if r["stiffness"] == k]
         by_k[k] = (sorted(r["segments"] for r in m), min(m, key=lambda r: r["solve_s"]) if m else None)
     out["wall_meets_target_at_segments"] = {f"{k:.0e}": v[0] for k, v in by_k.items()}
-    cost = {}
-    for n in sorted({r["segments"] for r in ok}):
-        base = next((r for r in ok if r["segments"] == n and r["stiffness"] == DEFAULT_K), None)
-        if base:
-            for r in ok:
-                if r["segments"] == n:
-                    cost.setdefault(r["stiffness"], []).append(r["solve_s"] / base["solve_s"])
-    cost_ratio = {k: geomean(v) for k, v in sorted(cost.items())}
-    iters = {}
-    for n in sorted({r["segments"] for r in ok}):
-        base = next((r for r in ok if r["segments"] == n and r["stiffness"] == DEFAULT_K), None)
-        if base:
-            for r in ok:
-                if r["segments"] == n:
-                    iters.setdefault(r["stiffness"], []).append(r["iterations_per_step"] / base["iterations_per_step"])
-    out["wall_iterations_ratio_to_default_geomean"] = {f"{k:.0e}": geomean(v) for k, v in sorted(iters.items())}
-    out["wall_time_ratio_to_default_geomean"] = {f"{k:.0e}": v for k, v in cost_ratio.items()}
-    stops = {n: d["stiffness_where_it_stops_mattering"] for n, d in limit.items()}
-    share = {n: next((r["penalty_error_FA"] / TARGET for r in ok if r["segments"] == n and r["stiffness"] == DEFAULT_K
-                      and "penalty_error_FA" in r), None) for n in limit}
-    unconv = sorted({r["stiffness"] for r in wall_rows if not r["failed"] and not usable(r)})
-    failed = sorted({r["stiffness"] for r in wall_rows if r["failed"]})
-    fail_msg = next((r["error"] for r in wall_rows if r["failed"]), "")
-    t = (f"Wall penalty: the penetration of the rod's smooth curve falls as k^{_pen_slope(ok)} (k >= 1e6; slope per N; "
-         f"the solver's max_penetration, at the nodes, stays at "
-         + ", ".join(f"{max((r for r in ok if r['segments'] == n), key=lambda r: r['stiffness'])['max_penetration_nodes_h']:.1e}"
-                     f" h at N = {n}" for n in sorted({r['segments'] for r in ok}))
-         + " for the stiffest k: at even N the apex is a node, whose corner stands above the fillet by ~ds^2), "
-           "and so does the error it adds "
-         f"to F_A: {', '.join(f'{v:.1e} at k = {float(k):.0e}' for k, v in out['penalty_error_by_stiffness_max_over_N'].items())} "
-         f"(largest over N; slope in k {_slopes(limit)}). At k = {DEFAULT_K:.0e} it is "
-         + ", ".join(f"{r['penalty_error_FA']:.1e} at N = {r['segments']}" for r in ok
-                     if r["stiffness"] == DEFAULT_K and "penalty_error_FA" in r)
-         + ": it does not fall as the segment-count error does, so the stiffness where the penalty "
-           f"stops mattering (changes the error by < {100 * NEGLIGIBLE:.0f}%) "
-         f"grows with N: " + ", ".join(f"N = {n}: {('%.0e' % k) if k else 'beyond the range'}" for n, k in stops.items())
-         + f". At the default k = {DEFAULT_K:.0e} the penalty takes "
-         + ", ".join(f"{100 * s:.0f}%" for s in share.values() if s is not None)
-         + f" of the {100 * TARGET:.1f}% budget. "
-         + f"Segment counts of the sweep meeting {100 * TARGET:.1f}%: "
-         + "; ".join(f"k = {k:.0e}: " + (f"N = {', '.join(str(n) for n in v[0])} (cheapest N = {v[1]['segments']}, "
-                                          f"{1e3 * v[1]['solve_s']:.0f} ms)" if v[0] else "none")
-                     for k, v in by_k.items()) + ". "
-         + "Cost relative to the default (geometric mean over N): "
-         + ", ".join(f"{float(k):.0e} {v:.2f}x" for k, v in out["wall_time_ratio_to_default_geomean"].items())
-         + " (iterations per step: "
-         + ", ".join(f"{float(k):.0e} {v:.2f}x" for k, v in out["wall_iterations_ratio_to_default_geomean"].items())
-         + "). " + (f"k = {', '.join('%.0e' % k for k in unconv)} left load steps unconverged within max_iter at some N "
-                   f"(listed in the JSON; not used for accuracy). " if unconv else "")
-         + (f"k = {', '.join('%.0e' % k for k in failed)} stopped with a RelaxationError ("
-            + ", ".join(f"N = {r['segments']}" for r in wall_rows if r["failed"])
-            + f": {fail_msg.split(': ')[1] if ': ' in fail_msg else fail_msg}). " if failed else ""))
+    out["wall_iterations_ratio_to_default_geomean"] = _ratio_to_default(ok, "iterations_per_step")
+    out["wall_time_ratio_to_default_geomean"] = _ratio_to_default(ok, "solve_s")
+    t = _penalty_text(out, ok, limit) + _wall_cost_text(out, wall_rows, by_k)
     if tight:
         t += (f"At tol {tight[0]['tol']:g} (N = {tight[0]['segments']}): " + ", ".join(
             f"k = {r['stiffness']:.0e} " + ("failed" if r["failed"] else
@@ -846,8 +530,57 @@ def conclusions(wall_rows, limit, stick_rows, seg, ext_rows, rod_rows, ext_slope
     if best:
         t += (f"Cheapest run of the sweep meeting {100 * TARGET:.1f}%: N = {best['segments']}, k = {best['stiffness']:.0e} "
               f"({1e3 * best['solve_s']:.1f} ms, error {best['max_rel_error_FA']:.2e}).")
-    text.append(t)
-    # 2. stick stiffness
+    return t, best
+
+
+def _penalty_text(out, ok, limit):
+    """Penetration and the penalty's own error against k, and where it stops mattering."""
+    stops = {n: d["stiffness_where_it_stops_mattering"] for n, d in limit.items()}
+    share = {n: next((r["penalty_error_FA"] / TARGET for r in ok if r["segments"] == n and r["stiffness"] == DEFAULT_K
+                      and "penalty_error_FA" in r), None) for n in limit}
+    nodes = ", ".join(f"{max((r for r in ok if r['segments'] == n), key=lambda r: r['stiffness'])['max_penetration_nodes_h']:.1e}"
+                      f" h at N = {n}" for n in sorted({r['segments'] for r in ok}))
+    pen = ", ".join(f"{v:.1e} at k = {float(k):.0e}" for k, v in out["penalty_error_by_stiffness_max_over_N"].items())
+    at_default = ", ".join(f"{r['penalty_error_FA']:.1e} at N = {r['segments']}" for r in ok
+                           if r["stiffness"] == DEFAULT_K and "penalty_error_FA" in r)
+    return (f"Wall penalty: the penetration of the rod's smooth curve falls as k^{_pen_slope(ok)} (k >= 1e6; slope per N; "
+            f"the solver's max_penetration, at the nodes, stays at {nodes} for the stiffest k: at even N the apex is "
+            "a node, whose corner stands above the fillet by ~ds^2), and so does the error it adds "
+            f"to F_A: {pen} (largest over N; slope in k {_slopes(limit)}). At k = {DEFAULT_K:.0e} it is {at_default}"
+            ": it does not fall as the segment-count error does, so the stiffness where the penalty "
+            f"stops mattering (changes the error by < {100 * NEGLIGIBLE:.0f}%) grows with N: "
+            + ", ".join(f"N = {n}: {('%.0e' % k) if k else 'beyond the range'}" for n, k in stops.items())
+            + f". At the default k = {DEFAULT_K:.0e} the penalty takes "
+            + ", ".join(f"{100 * s:.0f}%" for s in share.values() if s is not None)
+            + f" of the {100 * TARGET:.1f}% budget. ")
+
+
+def _wall_cost_text(out, wall_rows, by_k):
+    """Segment counts meeting the target per k, cost against the default, runs without a result."""
+    unconv = sorted({r["stiffness"] for r in wall_rows if not r["failed"] and not usable(r)})
+    failed = sorted({r["stiffness"] for r in wall_rows if r["failed"]})
+    fail_msg = next((r["error"] for r in wall_rows if r["failed"]), "")
+    t = (f"Segment counts of the sweep meeting {100 * TARGET:.1f}%: "
+         + "; ".join(f"k = {k:.0e}: " + (f"N = {', '.join(str(n) for n in v[0])} (cheapest N = {v[1]['segments']}, "
+                                          f"{1e3 * v[1]['solve_s']:.0f} ms)" if v[0] else "none")
+                     for k, v in by_k.items()) + ". "
+         + "Cost relative to the default (geometric mean over N): "
+         + ", ".join(f"{float(k):.0e} {v:.2f}x" for k, v in out["wall_time_ratio_to_default_geomean"].items())
+         + " (iterations per step: "
+         + ", ".join(f"{float(k):.0e} {v:.2f}x" for k, v in out["wall_iterations_ratio_to_default_geomean"].items())
+         + "). ")
+    if unconv:
+        t += (f"k = {', '.join('%.0e' % k for k in unconv)} left load steps unconverged within max_iter at some N "
+              "(listed in the JSON; not used for accuracy). ")
+    if failed:
+        t += (f"k = {', '.join('%.0e' % k for k in failed)} stopped with a RelaxationError ("
+              + ", ".join(f"N = {r['segments']}" for r in wall_rows if r["failed"])
+              + f": {fail_msg.split(': ')[1] if ': ' in fail_msg else fail_msg}). ")
+    return t
+
+
+def stick_conclusions(out, stick_rows):
+    """Choice 2: fills ``out``; returns its paragraph."""
     sok = [r for r in stick_rows if usable(r)]
     budget = NEGLIGIBLE * TARGET
     meets = [r for r in sok if max(r["max_rel_change_FA_loading"], r["max_rel_change_FA_unloading"]) <= budget]
@@ -856,6 +589,7 @@ def conclusions(wall_rows, limit, stick_rows, seg, ext_rows, rod_rows, ext_slope
     tr = {r["stick_stiffness"]: r["solve_s"] / ref["solve_s"] for r in sok}
     out["stick_smallest_meeting"] = smallest and smallest["stick_stiffness"]
     out["stick_time_ratio_to_reference"] = {f"{k:.0e}": v for k, v in tr.items()}
+    noise = _spread(sok) <= 1.1
     t = ("Friction regularization (hysteresis cycle, reference k_t = %.0e): " % ref["stick_stiffness"]
          + "; ".join(f"k_t = {r['stick_stiffness']:.0e}: loop area {_pct(r['rel_change_loop_area'])}, F_A "
                      f"{max(r['max_rel_change_FA_loading'], r['max_rel_change_FA_unloading']):.1e}"
@@ -864,81 +598,95 @@ def conclusions(wall_rows, limit, stick_rows, seg, ext_rows, rod_rows, ext_slope
                    f"({100 * NEGLIGIBLE:.0f}% of the budget) on both branches. " if smallest else "")
          + f"Iterations per step {min(r['iterations_per_step'] for r in sok):.0f}-"
            f"{max(r['iterations_per_step'] for r in sok):.0f} at every k_t"
-         + (" (within 10%: the time ratios to the reference, " if _spread(sok) <= 1.1 else " (time ratios to the reference ")
+         + (" (within 10%: the time ratios to the reference, " if noise else " (time ratios to the reference ")
          + ", ".join(f"{k:.0e} {v:.2f}x" for k, v in tr.items())
          + (", are the shared machine's noise, not cost): the stick stiffness costs nothing, so keep the default "
-            "(equal to walls.stiffness)." if _spread(sok) <= 1.1 else ")."))
-    if "max_rel_error_FA_vs_elastica" in ref:
-        t += f" Against the elastica with friction every k_t >= {smallest['stick_stiffness']:.0e} is within " \
-             f"{max(r['max_rel_error_FA_vs_elastica'] for r in meets):.1e} (the N = 100 segment error)." if smallest else ""
-    text.append(t)
-    # 3. segments
-    if not seg.get("missing"):
-        t = (f"Segment count ({seg['source']}, tol {seg['tol']:g}): error "
-             + ", ".join(f"{r['max_rel_error_FA']:.1e} at N = {r['segments']}" for r in seg["rows"])
-             + f" (order {seg['order']:.2f}), time "
-             + ", ".join(f"{1e3 * r['solve_s']:.0f} ms" for r in seg["rows"]) + ". ")
-        if seg["segments_for_target"]:
-            c = seg["check_runs"][-1]
-            t += (f"The power law puts {100 * TARGET:.1f}% at N = {seg['segments_for_target_interpolated']:.0f}; the run at "
-                  f"N = {c['segments']} (k = {DEFAULT_K:.0e}) gives {c['max_rel_error_FA']:.2e} in {1e3 * c['solve_s']:.1f} ms.")
-        text.append(t)
-    # 4. extensible
-    if ext_rows:
-        t = "Node coordinates with stretching springs (FIRE, Gershgorin mass) against rodsim's angles, 10 load steps: "
-        parts = []
-        for n in sorted({r["segments"] for r in ext_rows}):
-            rb = rod_rows[(n, "banded")]
-            rd = rod_rows[(n, "diagonal")]
-            rs = [r for r in ext_rows if r["segments"] == n]
-            parts.append(f"N = {n}: rodsim {1e3 * rb['time_per_equilibrium_s']:.2f} ms per equilibrium (banded; "
-                         f"diagonal {1e3 * rd['time_per_equilibrium_s']:.2f} ms), error {rb['max_rel_error_FA']:.1e}; "
-                         + ", ".join(f"EA = {r['EA']:.0e}: {_fmt_err(r['max_rel_error_FA'])} "
-                                     f"({_fmt_err(r['extensibility_error_FA'])} from extensibility), "
-                                     f"{r['time_ratio_to_rodsim_banded']:.0f}x the time (CPU {r['cpu_ratio_to_rodsim_banded']:.0f}x)"
-                                     for r in rs))
-        t += "; ".join(parts) + ". "
-        lims = [rod_rows[(n, "banded")].get("node_model_limit") for n in sorted({r["segments"] for r in ext_rows})]
-        lims = [d for d in lims if d]
-        if lims:
-            t += ("The extensibility error is measured against the node model's own EA -> inf limit (Richardson on "
-                  "the two stiffest EA); that limit differs from rodsim by the contact model (nodal walls against "
-                  "rodsim's fillet extrema): " + ", ".join(
-                      f"N = {d['segments']}: {_fmt_err(d['contact_model_difference_FA_free'])} free, "
-                      f"{_fmt_err(d['contact_model_difference_FA_contact'])} in contact (its error against the elastica "
-                      f"{d['max_rel_error_FA']:.1e})" for d in lims) + ". ")
-        if ext_slopes:
-            t += ("The extensibility error falls as EA^" + "/".join(f"{s:.2f}" for s in ext_slopes.values())
-                  + " (the strain F/EA shortens the excess length, and F_A is steep in it in point contact) and "
-                  "the iterations per step grow with EA (the stiffness gap of the diagonal mass). ")
-        ext_need = {}
-        for n in sorted({r["segments"] for r in ext_rows}):
-            pts = [r for r in ext_rows if r["segments"] == n and r["converged"] and r["extensibility_error_FA"] is not None]
-            ok_ea = [r for r in pts if r["extensibility_error_FA"] <= NEGLIGIBLE * TARGET]
-            ext_need[n] = min((r["EA"] for r in ok_ea), default=None)
-        out["extensible_EA_with_negligible_extensibility"] = ext_need
-        it_slope, ea_need = {}, {}
-        for n in sorted({r["segments"] for r in ext_rows}):
-            pts = [r for r in ext_rows if r["segments"] == n and r["converged"] and r["EA"] >= 1e6]
-            if len(pts) >= 2:
-                it_slope[n] = float(np.polyfit(np.log([r["EA"] for r in pts]), np.log([r["iterations_per_step"] for r in pts]), 1)[0])
-                top = max(pts, key=lambda r: r["EA"])
-                if n in ext_slopes and top["extensibility_error_FA"] > NEGLIGIBLE * TARGET:
-                    ea_need[n] = top["EA"] * (top["extensibility_error_FA"] / (NEGLIGIBLE * TARGET)) ** (-1.0 / ext_slopes[n])
-        out["extensible_iterations_slope_in_EA"] = it_slope
-        out["extensible_EA_needed_extrapolated"] = ea_need
-        t += ("EA needed for the extensibility to use < 10% of the budget: "
-              + ", ".join(f"N = {n}: {('%.0e' % v) if v else 'beyond 1e8'}" for n, v in ext_need.items())
-              + (" (extrapolated along the fitted power law: " + ", ".join(
-                  f"N = {n}: EA ~ {v:.0e}, where the iterations per step, growing as EA^{it_slope[n]:.2f}, would be "
-                  f"{(v / max(r['EA'] for r in ext_rows if r['segments'] == n)) ** it_slope[n]:.1f}x those at the largest EA measured"
-                  for n, v in ea_need.items()) + ")" if ea_need else "")
-              + ". rodsim's time includes its Python load-path overhead (contact regions, outputs), the node model's "
-                "only its kernel, so the ratios favour the node model"
-              + f". Tolerances: 10x tighter changes the extensible rod's F_A by "
-              f"{tol_check['extensible']['max_rel_change_FA']:.1e}, 100x tighter rodsim's by "
-              f"{tol_check['rodsim']['max_rel_change_FA']:.1e}.")
-        text.append(t)
+            "(equal to walls.stiffness)." if noise else ")."))
+    if "max_rel_error_FA_vs_elastica" in ref and smallest:
+        t += (f" Against the elastica with friction every k_t >= {smallest['stick_stiffness']:.0e} is within "
+              f"{max(r['max_rel_error_FA_vs_elastica'] for r in meets):.1e} (the N = 100 segment error).")
+    return t
+
+
+def segment_text(seg):
+    """Choice 3's paragraph."""
+    t = (f"Segment count ({seg['source']}, tol {seg['tol']:g}): error "
+         + ", ".join(f"{r['max_rel_error_FA']:.1e} at N = {r['segments']}" for r in seg["rows"])
+         + f" (order {seg['order']:.2f}), time "
+         + ", ".join(f"{1e3 * r['solve_s']:.0f} ms" for r in seg["rows"]) + ". ")
+    if seg["segments_for_target"]:
+        c = seg["check_runs"][-1]
+        t += (f"The power law puts {100 * TARGET:.1f}% at N = {seg['segments_for_target_interpolated']:.0f}; the run at "
+              f"N = {c['segments']} (k = {DEFAULT_K:.0e}) gives {c['max_rel_error_FA']:.2e} in {1e3 * c['solve_s']:.1f} ms.")
+    return t
+
+
+def extensible_conclusions(out, ext_rows, rod_rows, ext_slopes, tol_check):
+    """Choice 4: fills ``out``; returns its paragraph."""
+    ns = sorted({r["segments"] for r in ext_rows})
+    t = "Node coordinates with stretching springs (FIRE, Gershgorin mass) against rodsim's angles, 10 load steps: "
+    parts = []
+    for n in ns:
+        rb = rod_rows[(n, "banded")]
+        rd = rod_rows[(n, "diagonal")]
+        rs = [r for r in ext_rows if r["segments"] == n]
+        parts.append(f"N = {n}: rodsim {1e3 * rb['time_per_equilibrium_s']:.2f} ms per equilibrium (banded; "
+                     f"diagonal {1e3 * rd['time_per_equilibrium_s']:.2f} ms), error {rb['max_rel_error_FA']:.1e}; "
+                     + ", ".join(f"EA = {r['EA']:.0e}: {_fmt_err(r['max_rel_error_FA'])} "
+                                 f"({_fmt_err(r['extensibility_error_FA'])} from extensibility), "
+                                 f"{r['time_ratio_to_rodsim_banded']:.0f}x the time (CPU {r['cpu_ratio_to_rodsim_banded']:.0f}x)"
+                                 for r in rs))
+    t += "; ".join(parts) + ". "
+    lims = [d for d in (rod_rows[(n, "banded")].get("node_model_limit") for n in ns) if d]
+    if lims:
+        t += ("The extensibility error is measured against the node model's own EA -> inf limit (Richardson on "
+              "the two stiffest EA); that limit differs from rodsim by the contact model (nodal walls against "
+              "rodsim's fillet extrema): " + ", ".join(
+                  f"N = {d['segments']}: {_fmt_err(d['contact_model_difference_FA_free'])} free, "
+                  f"{_fmt_err(d['contact_model_difference_FA_contact'])} in contact (its error against the elastica "
+                  f"{d['max_rel_error_FA']:.1e})" for d in lims) + ". ")
+    if ext_slopes:
+        t += ("The extensibility error falls as EA^" + "/".join(f"{s:.2f}" for s in ext_slopes.values())
+              + " (the strain F/EA shortens the excess length, and F_A is steep in it in point contact) and "
+              "the iterations per step grow with EA (the stiffness gap of the diagonal mass). ")
+    t += _ea_needed_text(out, ext_rows, ns, ext_slopes)
+    return (t + ". rodsim's time includes its Python load-path overhead (contact regions, outputs), the node model's "
+            "only its kernel, so the ratios favour the node model"
+            f". Tolerances: 10x tighter changes the extensible rod's F_A by "
+            f"{tol_check['extensible']['max_rel_change_FA']:.1e}, 100x tighter rodsim's by "
+            f"{tol_check['rodsim']['max_rel_change_FA']:.1e}.")
+
+
+def _ea_needed_text(out, ext_rows, ns, ext_slopes):
+    """The EA at which the extensibility error becomes negligible: measured, else extrapolated."""
+    budget = NEGLIGIBLE * TARGET
+    ext_need = {}
+    for n in ns:
+        pts = [r for r in ext_rows if r["segments"] == n and r["converged"] and r["extensibility_error_FA"] is not None]
+        ext_need[n] = min((r["EA"] for r in pts if r["extensibility_error_FA"] <= budget), default=None)
+    out["extensible_EA_with_negligible_extensibility"] = ext_need
+    it_slope, ea_need = {}, {}
+    for n in ns:
+        pts = [r for r in ext_rows if r["segments"] == n and r["converged"] and r["EA"] >= 1e6]
+        if len(pts) >= 2:
+            it_slope[n] = float(np.polyfit(np.log([r["EA"] for r in pts]), np.log([r["iterations_per_step"] for r in pts]), 1)[0])
+            top = max(pts, key=lambda r: r["EA"])
+            if n in ext_slopes and top["extensibility_error_FA"] > budget:
+                ea_need[n] = top["EA"] * (top["extensibility_error_FA"] / budget) ** (-1.0 / ext_slopes[n])
+    out["extensible_iterations_slope_in_EA"] = it_slope
+    out["extensible_EA_needed_extrapolated"] = ea_need
+    t = ("EA needed for the extensibility to use < 10% of the budget: "
+         + ", ".join(f"N = {n}: {('%.0e' % v) if v else 'beyond 1e8'}" for n, v in ext_need.items()))
+    if ea_need:
+        t += (" (extrapolated along the fitted power law: " + ", ".join(
+            f"N = {n}: EA ~ {v:.0e}, where the iterations per step, growing as EA^{it_slope[n]:.2f}, would be "
+            f"{(v / max(r['EA'] for r in ext_rows if r['segments'] == n)) ** it_slope[n]:.1f}x those at the largest EA measured"
+            for n, v in ea_need.items()) + ")")
+    return t
+
+
+def exact_wall_conclusions(out, limit, best):
+    """Choice 5: fills ``out``; returns its paragraph."""
     n_exact = segments_with_exact_walls(limit)
     out["segments_for_target_with_exact_walls"] = n_exact
     t = ("An exact wall projection (not implemented; estimated as k -> inf) would give the errors "
@@ -947,9 +695,7 @@ def conclusions(wall_rows, limit, stick_rows, seg, ext_rows, rod_rows, ext_slope
         t += (f"It would meet {100 * TARGET:.1f}% from N = {n_exact:.0f} instead of N = {best['segments']} with k = "
               f"{best['stiffness']:.0e}: {100 * (1 - n_exact / best['segments']):.0f}% fewer segments, at a cost per "
               "iteration and an iteration count that are not measured. ")
-    t += "Material outside the channel (upstream of A, beyond B) is not modelled and not measured."
-    text.append(t)
-    return out, text
+    return t + "Material outside the channel (upstream of A, beyond B) is not modelled and not measured."
 
 
 def _pct(x):
@@ -990,82 +736,9 @@ def _fmt_err(e):
     return "n/c" if e is None else f"{e:.1e}"
 
 
-def tables(wall_rows, limit, stick_rows, seg, ext_rows, rod_rows):
-    lines = ["### 1. Wall penalty stiffness (validation curve, FIRE banded, tol 1e-5)", "",
-             "| N | walls.stiffness | max F_A error | penalty's own error | penetration / h: curve (nodes) | solve ms | iter/step | unconverged |",
-             "|---|---|---|---|---|---|---|---|"]
-    for r in wall_rows:
-        if r["failed"]:
-            lines.append(f"| {r['segments']} | {r['stiffness']:.0e} | failed | | | | | |")
-            continue
-        pe = r.get("penalty_error_FA")
-        if not usable(r):
-            lines.append(f"| {r['segments']} | {r['stiffness']:.0e} | (unconverged: {r['max_rel_error_FA']:.1e}) | - | "
-                         f"{r['max_penetration_h']:.1e} ({r['max_penetration_nodes_h']:.1e}) | {1e3 * r['solve_s']:.1f} | "
-                         f"{r['iterations_per_step']:.0f} | "
-                         f"{r['unconverged_steps']} |")
-            continue
-        lines.append(f"| {r['segments']} | {r['stiffness']:.0e} | {r['max_rel_error_FA']:.2e} | "
-                     f"{'%.1e' % pe if pe is not None else '-'} | {r['max_penetration_h']:.1e} ({r['max_penetration_nodes_h']:.1e}) | "
-                     f"{1e3 * r['solve_s']:.1f} | "
-                     f"{r['iterations_per_step']:.0f} | {r['unconverged_steps']} |")
-    lines += ["", "| N | error at k -> inf (exact projection) | k where the penalty stops mattering |", "|---|---|---|"]
-    for n, d in limit.items():
-        k = d["stiffness_where_it_stops_mattering"]
-        lines.append(f"| {n} | {d['error_at_infinite_stiffness']:.2e} | {('%.0e' % k) if k else '-'} |")
-    lines += ["", "### 2. Friction regularization (scenarios/hysteresis.toml, N = 100)", "",
-              "| walls.stick_stiffness | loop area | vs ref | max dF_A loading | max dF_A unloading | vs elastica | solve ms | iter/step |",
-              "|---|---|---|---|---|---|---|---|"]
-    for r in stick_rows:
-        if r["failed"]:
-            lines.append(f"| {r['stick_stiffness']:.0e} | failed | | | | | | |")
-            continue
-        ev = r.get("max_rel_error_FA_vs_elastica")
-        lines.append(f"| {r['stick_stiffness']:.0e} | {r['loop_area']:.5f} | {_pct(r['rel_change_loop_area'])} | "
-                     f"{r['max_rel_change_FA_loading']:.1e} | {r['max_rel_change_FA_unloading']:.1e} | "
-                     f"{'%.1e' % ev if ev is not None else '-'} | {1e3 * r['solve_s']:.1f} | {r['iterations_per_step']:.0f} |")
-    if not seg.get("missing"):
-        lines += ["", f"### 3. Segment count (from {seg['source']}, FIRE banded, tol {seg['tol']:g}; times of another run)", "",
-                  "| N | max F_A error | solve ms | iter/step |", "|---|---|---|---|"]
-        for r in seg["rows"]:
-            lines.append(f"| {r['segments']} | {r['max_rel_error_FA']:.2e} | {1e3 * r['solve_s']:.1f} | {r['iterations_per_step']:.0f} |")
-        for c in seg["check_runs"]:
-            lines.append(f"| {c['segments']} (this run) | {c['max_rel_error_FA']:.2e} | {1e3 * c['solve_s']:.1f} | "
-                         f"{c['iterations_per_step']:.0f} |")
-    if ext_rows:
-        lines += ["", "### 4. Angles (exactly inextensible) against node coordinates + stretching springs (10 load steps)", "",
-                  "| N | model | max F_A error | free / contact | extensibility error | ms per equilibrium "
-                  "| time / rodsim banded, diagonal (CPU: banded) | iter/step | max strain |",
-                  "|---|---|---|---|---|---|---|---|---|"]
-        for n in sorted({r["segments"] for r in ext_rows}):
-            for mass in ("banded", "diagonal"):
-                rr = rod_rows[(n, mass)]
-                lines.append(f"| {n} | rodsim angles, {mass} mass | {rr['max_rel_error_FA']:.2e} | | 0 (exact) | "
-                             f"{1e3 * rr['time_per_equilibrium_s']:.2f} | "
-                             f"{rr['time_per_equilibrium_s'] / rod_rows[(n, 'banded')]['time_per_equilibrium_s']:.2f}x, "
-                             f"{rr['time_per_equilibrium_s'] / rod_rows[(n, 'diagonal')]['time_per_equilibrium_s']:.2f}x "
-                             f"({rr['cpu_per_equilibrium_s'] / rod_rows[(n, 'banded')]['cpu_per_equilibrium_s']:.2f}x) | "
-                             f"{rr['iterations_per_step']:.0f} | 0 |")
-            for r in ext_rows:
-                if r["segments"] != n:
-                    continue
-                fc = (f"{_fmt_err(r['max_rel_error_FA_free'])} / {_fmt_err(r['max_rel_error_FA_contact'])}")
-                lines.append(f"| {n} | nodes, EA = {r['EA']:.0e}, diagonal mass | {_fmt_err(r['max_rel_error_FA'])} | {fc} | "
-                             f"{_fmt_err(r['extensibility_error_FA'])} | {1e3 * r['time_per_equilibrium_s']:.1f} | "
-                             f"{r['time_ratio_to_rodsim_banded']:.0f}x, {r['time_ratio_to_rodsim_diagonal']:.0f}x "
-                             f"({r['cpu_ratio_to_rodsim_banded']:.0f}x) | "
-                             f"{r['iterations_per_step']:.0f} | {r['max_strain']:.1e} |")
-            d = rod_rows[(n, "banded")].get("node_model_limit")
-            if d:
-                lines.append(f"| {n} | nodes, EA -> inf (extrapolated from {d['extrapolated_from_EA'][0]:.0e}, "
-                             f"{d['extrapolated_from_EA'][1]:.0e}) | {d['max_rel_error_FA']:.1e} | | 0 (reference of the "
-                             f"column) | - | - | - | vs rodsim (contact model): "
-                             f"{_fmt_err(d['contact_model_difference_FA_free'])} free, "
-                             f"{_fmt_err(d['contact_model_difference_FA_contact'])} contact |")
-    return "\n".join(lines)
 
-
-def summary_table(out, limit, stick_rows, seg, ext_rows, rod_rows, wall_rows):
+def summary_table(out, limit, stick_rows, seg, ext_rows, wall_rows):
+    """One row per choice: the JSON's ``summary_table``, which docs/generate.py puts in docs/performance.md."""
     ok = [r for r in wall_rows if usable(r)]
     lines = ["| choice | measured | what it buys | what it costs | cheapest meeting 0.3% in F_A |", "|---|---|---|---|---|"]
     pen = out["penalty_error_by_stiffness_max_over_N"]
@@ -1121,18 +794,32 @@ def _time_slope(rows):
     return float(np.polyfit(np.log([r["segments"] for r in rows]), np.log([r["solve_s"] for r in rows]), 1)[0])
 
 
+
 # ---------------------------------------------------------------------------------------------------
 # figure
 # ---------------------------------------------------------------------------------------------------
 
-def plot(path, wall_rows, limit, stick_curves, stick_dlA, stick_theory, stick_rows, seg, ext_rows, rod_rows):
+def plot(path, wall_rows, limit, stick_rows, seg, ext_rows, rod_rows):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(2, 2, figsize=(12, 9))
-    a = ax[0, 0]
+    _plot_walls(ax[0, 0], plt.cm.viridis, wall_rows, limit)
+    _plot_stick(ax[0, 1], stick_rows)
+    if not seg.get("missing"):
+        _plot_segments(ax[1, 0], seg)
+    if ext_rows:
+        _plot_extensible(ax[1, 1], ext_rows, rod_rows)
+    fig.suptitle("Modelling choices: cost and accuracy (h = 0.05, one run)")
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+
+
+def _plot_walls(a, cmap, wall_rows, limit):
     ns = sorted({r["segments"] for r in wall_rows})
-    colors = {n: plt.cm.viridis(i / max(1, len(ns) - 1)) for i, n in enumerate(ns)}
+    colors = {n: cmap(i / max(1, len(ns) - 1)) for i, n in enumerate(ns)}
     for n in ns:
         rr = [r for r in wall_rows if r["segments"] == n and usable(r)]
         a.loglog([r["stiffness"] for r in rr], [r["max_rel_error_FA"] for r in rr], "o-", color=colors[n], label=f"N = {n}")
@@ -1151,7 +838,9 @@ def plot(path, wall_rows, limit, stick_curves, stick_dlA, stick_theory, stick_ro
         rr = [r for r in wall_rows if r["segments"] == n and usable(r)]
         b.loglog([r["stiffness"] for r in rr], [r["solve_s"] * 1e3 for r in rr], "s--", color=colors[n], alpha=0.5, ms=3)
     b.set_ylabel("solve time, ms (dashed)")
-    a = ax[0, 1]
+
+
+def _plot_stick(a, stick_rows):
     sok = [r for r in stick_rows if usable(r)]
     ref = max(sok, key=lambda r: r["stick_stiffness"])["stick_stiffness"]
     rr = [r for r in sok if r["stick_stiffness"] != ref]
@@ -1169,51 +858,52 @@ def plot(path, wall_rows, limit, stick_curves, stick_dlA, stick_theory, stick_ro
     b.semilogx([r["stick_stiffness"] for r in sok], [1e3 * r["solve_s"] for r in sok], "k--", alpha=0.5)
     b.set_ylim(0, 1.5e3 * max(r["solve_s"] for r in sok))
     b.set_ylabel("solve time, ms (dashed)")
-    a = ax[1, 0]
-    if not seg.get("missing"):
-        rows = seg["rows"]
-        a.loglog([r["segments"] for r in rows], [r["max_rel_error_FA"] for r in rows], "o-", label="error (speed_accuracy.json)")
-        for c in seg["check_runs"]:
-            a.loglog(c["segments"], c["max_rel_error_FA"], "r*", ms=12, label=f"this run, N = {c['segments']}")
-        a.axhline(TARGET, color="r", ls="--", lw=1)
-        b = a.twinx()
-        b.loglog([r["segments"] for r in rows], [1e3 * r["solve_s"] for r in rows], "s--", color="gray", label="time")
-        b.set_ylabel("solve time, ms (gray)")
-        a.set_xlabel("segments N")
-        a.set_xticks([r["segments"] for r in rows])
-        a.set_xticklabels([str(r["segments"]) for r in rows])
-        a.minorticks_off()
-        a.set_ylabel("max F_A error")
-        a.set_title("3. segment count (k = 1e7)")
-        a.legend(fontsize=8, loc="lower left")
-    a = ax[1, 1]
-    if ext_rows:
-        for n, mk in zip(sorted({r["segments"] for r in ext_rows}), "os^"):
-            rr = [r for r in ext_rows if r["segments"] == n and r["converged"]]
-            a.loglog([1e3 * r["time_per_equilibrium_s"] for r in rr], [r["max_rel_error_FA"] for r in rr], mk + "-",
-                     color="C1", label=f"nodes + EA springs, N = {n}")
-            for r in rr:
-                a.annotate(f"{r['EA']:.0e}", (1e3 * r["time_per_equilibrium_s"], r["max_rel_error_FA"]), fontsize=7)
-            for mass, c in (("banded", "C0"), ("diagonal", "C2")):
-                q = rod_rows[(n, mass)]
-                a.loglog(1e3 * q["time_per_equilibrium_s"], q["max_rel_error_FA"], mk, color=c, ms=10,
-                         label=f"rodsim angles ({mass} mass), N = {n}")
-        a.axhline(TARGET, color="r", ls="--", lw=1)
-        a.set_xlabel("time per equilibrium, ms")
-        a.set_ylabel("max F_A error vs elastica")
-        a.set_title("4. exactly inextensible angles vs node coordinates (labels: EA)")
-        a.set_ylim(top=300)
-        a.legend(fontsize=6.5, loc="upper left")
-    fig.suptitle("Modelling choices: cost and accuracy (h = 0.05, one run)")
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
 
+
+def _plot_segments(a, seg):
+    rows = seg["rows"]
+    a.loglog([r["segments"] for r in rows], [r["max_rel_error_FA"] for r in rows], "o-", label="error (speed_accuracy.json)")
+    for c in seg["check_runs"]:
+        a.loglog(c["segments"], c["max_rel_error_FA"], "r*", ms=12, label=f"this run, N = {c['segments']}")
+    a.axhline(TARGET, color="r", ls="--", lw=1)
+    b = a.twinx()
+    b.loglog([r["segments"] for r in rows], [1e3 * r["solve_s"] for r in rows], "s--", color="gray", label="time")
+    b.set_ylabel("solve time, ms (gray)")
+    a.set_xlabel("segments N")
+    a.set_xticks([r["segments"] for r in rows])
+    a.set_xticklabels([str(r["segments"]) for r in rows])
+    a.minorticks_off()
+    a.set_ylabel("max F_A error")
+    a.set_title("3. segment count (k = 1e7)")
+    a.legend(fontsize=8, loc="lower left")
+
+
+def _plot_extensible(a, ext_rows, rod_rows):
+    for n, mk in zip(sorted({r["segments"] for r in ext_rows}), "os^"):
+        rr = [r for r in ext_rows if r["segments"] == n and r["converged"]]
+        a.loglog([1e3 * r["time_per_equilibrium_s"] for r in rr], [r["max_rel_error_FA"] for r in rr], mk + "-",
+                 color="C1", label=f"nodes + EA springs, N = {n}")
+        for r in rr:
+            a.annotate(f"{r['EA']:.0e}", (1e3 * r["time_per_equilibrium_s"], r["max_rel_error_FA"]), fontsize=7)
+        for mass, c in (("banded", "C0"), ("diagonal", "C2")):
+            q = rod_rows[(n, mass)]
+            a.loglog(1e3 * q["time_per_equilibrium_s"], q["max_rel_error_FA"], mk, color=c, ms=10,
+                     label=f"rodsim angles ({mass} mass), N = {n}")
+    a.axhline(TARGET, color="r", ls="--", lw=1)
+    a.set_xlabel("time per equilibrium, ms")
+    a.set_ylabel("max F_A error vs elastica")
+    a.set_title("4. exactly inextensible angles vs node coordinates (labels: EA)")
+    a.set_ylim(top=300)
+    a.legend(fontsize=6.5, loc="upper left")
+
+
+# ---------------------------------------------------------------------------------------------------
+# driver
+# ---------------------------------------------------------------------------------------------------
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true", help="fewer stiffnesses, segment counts and EA (~1 min)")
+    parser.add_argument("--quick", action="store_true", help="fewer stiffnesses, segment counts and EA")
     parser.add_argument("--repeat", type=int, default=3, help="rodsim runs per configuration; the best time is kept")
     parser.add_argument("--json", type=Path, default=None)
     parser.add_argument("--figure", type=Path, default=None)
@@ -1235,19 +925,17 @@ def main(argv=None) -> int:
     limit = penalty_limit(wall_rows, curves, theory)
     tight = [] if args.quick else stiff_wall_tolerance(100, [1e7, 1e9, 1e10], TOL / 100, theory)
     print("2. friction regularization", flush=True)
-    stick_rows, stick_curves, stick_dlA, stick_theory, stick_scene = stick_sweep(
-        QUICK_STICK_K if args.quick else STICK_K, args.repeat)
+    stick_rows, stick_scene = stick_sweep(QUICK_STICK_K if args.quick else STICK_K, args.repeat)
     print("4. angles against node coordinates", flush=True)
     ext_rows, rod_rows, ext_scene, tol_check, ext_slopes, ext_check = extensible(
         QUICK_EXT_N if args.quick else EXT_N, QUICK_EXT_EA if args.quick else EXT_EA, args.repeat)
 
     out, text = conclusions(wall_rows, limit, stick_rows, seg, ext_rows, rod_rows, ext_slopes, tol_check, tight)
-    print("\n" + tables(wall_rows, limit, stick_rows, seg, ext_rows, rod_rows))
-    summary = summary_table(out, limit, stick_rows, seg, ext_rows, rod_rows, wall_rows)
+    summary = summary_table(out, limit, stick_rows, seg, ext_rows, wall_rows)
     print("\n### Summary\n\n" + summary)
     print("\nConclusions (from this run):\n" + "\n".join("* " + t for t in text))
     if args.figure is not None:
-        plot(args.figure, wall_rows, limit, stick_curves, stick_dlA, stick_theory, stick_rows, seg, ext_rows, rod_rows)
+        plot(args.figure, wall_rows, limit, stick_rows, seg, ext_rows, rod_rows)
     wall_s = time.perf_counter() - t_start
     args.json.parent.mkdir(parents=True, exist_ok=True)
     args.json.write_text(json.dumps({
@@ -1262,7 +950,7 @@ def main(argv=None) -> int:
         "segments": seg,
         "extensible": {"scene": ext_scene, "finite_difference_check": ext_check, "tolerance_check": tol_check,
                        "extensibility_error_slope_in_EA": {str(n): s for n, s in ext_slopes.items()},
-                       "rodsim": [{k: v for k, v in r.items()} for r in rod_rows.values()], "rows": ext_rows},
+                       "rodsim": list(rod_rows.values()), "rows": ext_rows},
         "not_measured": ["material outside the channel (upstream of A, beyond B): rodsim takes it straight and "
                          "rigidly guided; no model of it to compare with",
                          "exact wall projection: not implemented; its accuracy is estimated by the k -> inf "
