@@ -1,12 +1,13 @@
 """Command line: ``rodsim run SCENARIO --out DIR [--set k=v ...] [--animate] [--replace]``,
-``rodsim animate DIR`` and ``rodsim sweep SWEEP --out DIR [--workers N] [--scheduler ADDRESS]``.
+``rodsim animate DIR``, ``rodsim sweep SWEEP --out DIR [--workers N] [--scheduler ADDRESS]`` and
+``rodsim branches SCENARIO --out DIR [--set k=v ...] [--replace]``.
 
 Output directories follow rodsim.outdir: a run replaces only a previous run directory (``--replace``
 for any other directory, never one holding the scenario), a sweep resumes only a sweep directory,
 an animation goes only into a run directory.
 
 Exit status: 0 done; 2 bad input (an option, a scenario or sweep file, an output path that may not be
-written); 3 ``run``: a relaxation failed, nothing written; 4 ``sweep``: some points failed (their rows
+written); 3 ``run``: a relaxation failed, ``branches``: the continuation failed, nothing written; 4 ``sweep``: some points failed (their rows
 in results.csv say why, the others are complete); 5 ``sweep``: every point failed; 130 interrupted
 (SIGINT, SIGTERM), nothing half-written.
 """
@@ -20,7 +21,7 @@ import sys
 import threading
 from pathlib import Path
 
-from .errors import RelaxationError, ScenarioError
+from .errors import ContinuationError, RelaxationError, ScenarioError
 from .outdir import OutputError
 from .render.animation import MAX_DEFAULT_FRAMES, MAX_FPS, MAX_FRAMES, MIN_FPS
 
@@ -53,6 +54,22 @@ def _animate(args) -> int:
     paths = render_animation(args.run_dir, frames=args.frames, fps=args.fps, progress=not args.quiet)
     for p in paths:
         print(p, file=sys.stderr)
+    return 0
+
+
+def _branches(args) -> int:
+    from .continuation import trace_branches, write_branches
+    from .outdir import BRANCHES, check_run_dir
+    from .scenario import load_scenario
+
+    scene = load_scenario(args.scenario, args.set)
+    check_run_dir(args.out, [args.scenario], args.replace, BRANCHES)       # refused now, not after tracing
+    res = trace_branches(scene)
+    _check_stop()
+    out = write_branches(res, args.out, inputs=[args.scenario], replace=args.replace)
+    stable = int(sum(bool(s) for s in res.stable))
+    print(f"{out}: {len(res.branches)} branches, {res.branch.size} points ({stable} stable), "
+          f"to Delta_lA = {scene.loading.feed:g}", file=sys.stderr)
     return 0
 
 
@@ -131,6 +148,20 @@ def _parser() -> argparse.ArgumentParser:
                        help="run on a Dask distributed scheduler (needs the 'cluster' extra)")
     sweep.add_argument("--quiet", action="store_true", help="no progress bar")
     sweep.set_defaults(func=_sweep, path_option="--out")
+    branches = sub.add_parser("branches", help="trace every equilibrium branch, stable or not, and write DIR",
+                              description="Trace every equilibrium branch reachable from the straight rod up to "
+                                          "loading.feed (frictionless walls; B not slipping) by continuation, and "
+                                          "write branches.csv, branches.npz, summary.json and bifurcation.png to DIR.")
+    branches.add_argument("scenario", help="scenario TOML file")
+    branches.add_argument("--out", required=True, metavar="DIR",
+                          help="directory to write (completely or not at all); an existing one is replaced only "
+                               "if it holds previous branches and nothing else")
+    branches.add_argument("--replace", action="store_true",
+                          help="replace DIR even if it is not a previous branches directory (never one holding "
+                               "the scenario)")
+    branches.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
+                          help="override a scenario value (repeatable)")
+    branches.set_defaults(func=_branches, path_option="--out")
     return parser
 
 
@@ -173,6 +204,9 @@ def main(argv=None) -> int:
         return EXIT_INPUT
     except RelaxationError as exc:
         print(f"rodsim: relaxation failed: {exc}; nothing was written", file=sys.stderr)
+        return EXIT_RELAXATION
+    except ContinuationError as exc:
+        print(f"rodsim: {exc}; nothing was written", file=sys.stderr)
         return EXIT_RELAXATION
     except KeyboardInterrupt:
         return _interrupted()

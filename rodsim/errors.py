@@ -12,3 +12,7 @@ class RelaxationError(RuntimeError):
         super().__init__(message)
         self.step = step
         self.method = method
+
+
+class ContinuationError(RuntimeError):
+    """A continuation that could not start or go on (rodsim.continuation); the message says where."""

@@ -1,8 +1,8 @@
 """Where a command may write: the one policy for run directories, sweep directories and animations.
 
 A command never deletes or overwrites a file it did not create. Every directory rodsim writes holds a
-marker, :data:`MARKER` (``.rodsim.json``: ``{"kind": "run" | "sweep", "files": [names rodsim wrote
-there]}``), and only a marked directory is treated as rodsim's own.
+marker, :data:`MARKER` (``.rodsim.json``: ``{"kind": "run" | "sweep" | "branches", "files": [names
+rodsim wrote there]}``), and only a marked directory is treated as rodsim's own.
 
 * Run directory (``rodsim run --out DIR``, :meth:`rodsim.Result.write`): written when DIR does not exist
   or is empty; replaced when it holds a previous run and nothing else (only the files its marker lists);
@@ -10,6 +10,8 @@ there]}``), and only a marked directory is treated as rodsim's own.
   even with ``replace``: a directory that holds an input of the run (the scenario file), or the current
   directory or one of its parents. The new run is built in a hidden staging directory beside DIR and
   renamed to DIR only when complete; the previous run is removed after that, file by file.
+* Branches directory (``rodsim branches --out DIR``, :func:`rodsim.continuation.write_branches`): as a
+  run directory, of its own kind (a run directory is not replaced by branches, nor the reverse).
 * Sweep directory (``rodsim sweep --out DIR``): created (or an empty one taken) and marked; a marked
   sweep directory is reused, so a sweep resumes; any other non-empty path is refused.
 * Animation (``rodsim animate DIR``): only into a marked run directory, and a file that exists there is
@@ -26,7 +28,7 @@ from collections.abc import Iterable, Iterator
 from pathlib import Path
 
 MARKER = ".rodsim.json"
-RUN, SWEEP = "run", "sweep"
+RUN, SWEEP, BRANCHES = "run", "sweep", "branches"
 
 
 class OutputError(ValueError):
@@ -44,7 +46,7 @@ def read_marker(directory) -> dict | None:
         marker = json.loads((Path(directory) / MARKER).read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return None
-    if not isinstance(marker, dict) or marker.get("kind") not in (RUN, SWEEP):
+    if not isinstance(marker, dict) or marker.get("kind") not in (RUN, SWEEP, BRANCHES):
         return None
     files = marker.get("files")
     marker["files"] = [f for f in files if isinstance(f, str)] if isinstance(files, list) else []
@@ -72,8 +74,9 @@ def _holds(directory: Path, path: Path) -> bool:
     return path.is_relative_to(directory)
 
 
-def check_run_dir(out, inputs: Iterable = (), replace: bool = False) -> Path:
-    """The resolved path a run may be written to, or :class:`OutputError` (see the module docstring).
+def check_run_dir(out, inputs: Iterable = (), replace: bool = False, kind: str = RUN) -> Path:
+    """The resolved path a run (or a directory of another ``kind`` written as one, BRANCHES) may be
+    written to, or :class:`OutputError` (see the module docstring).
 
     ``inputs``: the files the run reads (a directory holding one is never replaced)."""
     target = Path(os.path.abspath(out)).resolve()
@@ -87,11 +90,11 @@ def check_run_dir(out, inputs: Iterable = (), replace: bool = False) -> Path:
     if not target.is_dir():
         raise OutputError(out, "exists and is not a directory; give another path")
     marker = read_marker(target)
-    is_run = marker is not None and marker["kind"] == RUN
-    foreign = _foreign(target, marker if is_run else None)
+    is_own = marker is not None and marker["kind"] == kind
+    foreign = _foreign(target, marker if is_own else None)
     if foreign and not replace:
         shown = ", ".join(foreign[:3]) + (", ..." if len(foreign) > 3 else "")
-        what = "holds files rodsim did not write" if is_run else "is not a rodsim run directory"
+        what = "holds files rodsim did not write" if is_own else f"is not a rodsim {kind} directory"
         raise OutputError(out, f"{what} ({shown}); give another path, or pass --replace to replace the directory "
                                "and everything in it")
     return target
@@ -119,17 +122,18 @@ def _remove_run(directory: Path, marker: dict | None) -> None:
 
 
 @contextlib.contextmanager
-def staged_run_dir(out, inputs: Iterable = (), replace: bool = False) -> Iterator[Path]:
-    """Yield an empty staging directory for a run; on success mark it (listing the files it holds) and
-    rename it to ``out``, replacing a previous run there (see :func:`check_run_dir`). On any exception
-    the staging directory is removed and ``out`` is untouched."""
+def staged_run_dir(out, inputs: Iterable = (), replace: bool = False, kind: str = RUN) -> Iterator[Path]:
+    """Yield an empty staging directory for a run (or a directory of another ``kind``); on success mark
+    it (listing the files it holds) and rename it to ``out``, replacing a previous one of its kind there
+    (see :func:`check_run_dir`). On any exception the staging directory is removed and ``out`` is
+    untouched."""
     inputs = list(inputs)
-    target = check_run_dir(out, inputs, replace)
+    target = check_run_dir(out, inputs, replace, kind)
     stage = _stage(target, out)
     try:
         yield stage
-        write_marker(stage, RUN, (p.name for p in stage.iterdir()))
-        target = check_run_dir(out, inputs, replace)      # again: DIR may have changed meanwhile
+        write_marker(stage, kind, (p.name for p in stage.iterdir()))
+        target = check_run_dir(out, inputs, replace, kind)      # again: DIR may have changed meanwhile
         if not target.exists():
             os.replace(stage, target)
             return
@@ -141,7 +145,7 @@ def staged_run_dir(out, inputs: Iterable = (), replace: bool = False) -> Iterato
         except BaseException:
             os.replace(aside, target)                      # the previous run back in its place
             raise
-        _remove_run(aside, marker if marker is not None and marker["kind"] == RUN else None)
+        _remove_run(aside, marker if marker is not None and marker["kind"] == kind else None)
     except OSError as exc:
         shutil.rmtree(stage, ignore_errors=True)
         raise OutputError(out, f"cannot write the run directory: {exc.strerror}") from None

@@ -63,6 +63,32 @@ def test_animate_a_saved_run(tmp_path):
     assert len(list(iio.imiter(out / "animation.mp4"))) == 5
 
 
+def test_branches_writes_its_directory_and_refuses_what_is_not_its_own(tmp_path, capsys):
+    """rodsim branches: branches.csv (one row per continuation point, the columns of the continuation),
+    branches.npz, summary.json and bifurcation.png in a marked directory of kind branches; a directory
+    that is not its own (a user's, a run's) is refused and left byte for byte, and a scene the
+    continuation does not handle (wall friction) is a scenario error naming the key."""
+    args = ["branches", str(SCENARIOS / "default.toml"), "--set", "loading.feed=0.006"]
+    out = tmp_path / "br"
+    assert main([*args, "--out", str(out)]) == 0
+    assert sorted(p.name for p in out.iterdir()) == [".rodsim.json", "bifurcation.png", "branches.csv",
+                                                     "branches.npz", "summary.json"]
+    assert json.loads((out / ".rodsim.json").read_text())["kind"] == "branches"
+    rows = (out / "branches.csv").read_text().splitlines()
+    assert rows[0].startswith("branch,dlA,FA,PA,FB,dlB,pattern,morse_index,stability,stable") and len(rows) > 10
+    assert main([*args, "--out", str(out)]) == 0                    # its own: replaced
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "notes.txt").write_bytes(b"keep\n")
+    capsys.readouterr()
+    assert main([*args, "--out", str(mine)]) == 2
+    assert "not a rodsim branches directory" in capsys.readouterr().err
+    assert (mine / "notes.txt").read_bytes() == b"keep\n" and sorted(p.name for p in mine.iterdir()) == ["notes.txt"]
+    assert main(["run", str(SCENARIOS / "default.toml"), "--out", str(out), *SMALL]) == 2    # nor the reverse
+    assert main([*args, "--out", str(tmp_path / "f"), "--set", "walls.mu=0.2"]) == 2
+    assert "walls.mu" in capsys.readouterr().err and not (tmp_path / "f").exists()
+
+
 def test_version_comes_from_the_package_metadata(capsys):
     from importlib.metadata import version
     with pytest.raises(SystemExit) as exit_:

@@ -17,6 +17,7 @@ from rodsim.continuation.corrector import Scaling, at_length, correct_along
 from rodsim.continuation.model import RodModel, one_blas_thread
 from rodsim.continuation.trace import Limits, follow, make_point
 from rodsim.continuation.writer import write_branches
+from rodsim.outdir import OutputError
 from rodsim.errors import ScenarioError
 from rodsim.theory.branches import AsymmetricBranch
 
@@ -171,7 +172,8 @@ def test_loss_of_stability_is_where_the_quasi_static_run_jumps(default_branches)
 
 def test_writer_outputs_and_atomicity(default_branches, tmp_path):
     out = write_branches(default_branches, tmp_path / "br")
-    assert sorted(p.name for p in out.iterdir()) == ["bifurcation.png", "branches.csv", "branches.npz", "summary.json"]
+    assert sorted(p.name for p in out.iterdir()) == [".rodsim.json", "bifurcation.png", "branches.csv", "branches.npz",
+                                                     "summary.json"]
     header = (out / "branches.csv").read_text().splitlines()[0].split(",")
     assert header[:10] == ["branch", "dlA", "FA", "PA", "FB", "dlB", "pattern", "morse_index", "stability", "stable"]
     with np.load(out / "branches.npz") as z:
@@ -183,7 +185,10 @@ def test_writer_outputs_and_atomicity(default_branches, tmp_path):
     foreign = tmp_path / "foreign"
     foreign.mkdir()
     (foreign / "keep.txt").write_text("x")
-    with pytest.raises(FileExistsError):
+    with pytest.raises(OutputError, match="not a rodsim branches directory"):
         write_branches(default_branches, foreign)
     assert (foreign / "keep.txt").read_text() == "x"
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["br", "foreign"]    # no temporary left
+    run = rodsim.simulate(scene(**{"loading.steps": 4})).write(tmp_path / "run", plot=False)
+    with pytest.raises(OutputError, match="not a rodsim branches directory"):   # a run is not replaced
+        write_branches(default_branches, run)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["br", "foreign", "run"]    # no temporary left

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import ContinuationError
 from ..scene import Scene
 from .corrector import Scaling, at_length
 from .model import RodModel, one_blas_thread
@@ -76,7 +77,7 @@ def trace_branches(scene: Scene, limits: Limits | None = None, max_branches: int
         l0 = model.rod.L + START_FEED * h ** 2
         c = at_length(model, model.first_mode(l0), l0)
         if not c.converged:
-            raise RuntimeError(f"continuation: no buckled equilibrium found at Delta_lA = {START_FEED} h^2 "
+            raise ContinuationError(f"continuation: no buckled equilibrium found at Delta_lA = {START_FEED} h^2 "
                                f"(residual {c.residual:.3g})")
         first = make_point(model, sc, c, (np.zeros_like(c.z), 1.0))
         queue = [(first, _event_dict("buckling", first), -1)]

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..errors import ContinuationError
 from . import events as ev
 from .corrector import Correction, Scaling, correct_along, tangent
 from .model import RodModel, State
@@ -119,7 +120,7 @@ def _along(model, sc, a: Point):
     def along(s):
         c = correct_along(model, sc, a.z, a.l, a.t, s)
         if not c.converged:
-            raise RuntimeError(f"continuation: the corrector failed while locating an event at Delta_lA ~ {a.dlA:.6g}")
+            raise ContinuationError(f"continuation: the corrector failed while locating an event at Delta_lA ~ {a.dlA:.6g}")
         return make_point(model, sc, c, a.t)
     return along
 
