@@ -7,9 +7,9 @@ for any other directory, never one holding the scenario), a sweep resumes only a
 an animation goes only into a run directory.
 
 Exit status: 0 done; 2 bad input (an option, a scenario or sweep file, an output path that may not be
-written); 3 ``run``: a relaxation failed, ``branches``: the continuation failed, nothing written; 4 ``sweep``: some points failed (their rows
-in results.csv say why, the others are complete); 5 ``sweep``: every point failed; 130 interrupted
-(SIGINT, SIGTERM), nothing half-written.
+written); 3 ``run``: a relaxation failed, or ``branches``: the continuation failed, nothing written;
+4 ``sweep``: some points failed (their rows in results.csv say why, the others are complete);
+5 ``sweep``: every point failed; 130 interrupted (SIGINT, SIGTERM), nothing half-written.
 """
 from __future__ import annotations
 

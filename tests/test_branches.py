@@ -58,8 +58,8 @@ def test_free_run_leaves_the_symmetric_branch_at_every_mesh(n):
 
 def test_with_sliding_friction_the_indicator_flags_no_stable_state():
     """mu1 = 0.3 (scenarios/rolling_sliding_point.toml): the sliding contact makes the stiffness
-    non-symmetric, and its symmetric part had negative eigenvalues on stable sliding states (kicked,
-    the relaxation came back to them: 35 false jumps). The indicator is the lowest real part of the
+    non-symmetric, and its symmetric part has negative eigenvalues on stable sliding states (states the
+    relaxation returns to when kicked), so it would flag false jumps. The indicator is the lowest real part of the
     non-symmetric problem: positive along the symmetric sliding contact, falling towards the end of
     point contact, positive again on the off-centre branch; the run takes the one jump a run without
     the indicator takes, at the same step, with the same curve."""
