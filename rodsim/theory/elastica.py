@@ -21,6 +21,8 @@ clamp) and tests/test_validation_clamp_friction.py (B slipping); the energy bala
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 from scipy.optimize import brentq
 
@@ -573,14 +575,35 @@ def _slips_before_contact(path, FBmax, d1):
     return any(path.state(e).FA >= FBmax for e in np.linspace(0, d1, 9)[1:])
 
 
-def _friction(h, path_dlA, ta, tb, mu, FBmax=np.inf):
-    """Point contact with Coulomb friction mu, tracked step by step along the dlA path; clamp B
-    with friction capacity FBmax (inf: never slips)."""
-    path = _Path(h, ta, tb)
+@dataclass(frozen=True)
+class _Setup:
+    """What a load path with wall friction is tracked against, fixed along the path: the channel
+    half-width h, the clamp weights (ta, tb), the wall friction coefficient mu, B's capacity FBmax
+    (EI/L^2; inf: B never slips) and the frictionless continuation path (_Path), which gives the
+    free rod.
+
+    First contact of the free rod: at dlA - dlB = d1 (inside length l1 = 1 + d1, in L) with thrust
+    FA1 (EI/L^2), shooting unknowns z_c and excess lengths e1_c (span A-contact) and e2_c (span
+    contact-B); onset is the pattern the contact starts with: rolling_point if mu is at least the
+    stick ratio |f|/N there, else rolling_sliding_point."""
+    h: float
+    ta: float
+    tb: float
+    mu: float
+    FBmax: float
+    path: _Path
+    d1: float
+    FA1: float
+    z_c: np.ndarray
+    l1: float
+    e1_c: float
+    e2_c: float
+    onset: str
+
+
+def _setup(h, ta, tb, mu, FBmax, path):
+    """The _Setup of the path: the first contact of the free rod and the pattern it starts with."""
     d1 = path.events[0]["dlA"]
-    if np.isfinite(FBmax) and _slips_before_contact(path, FBmax, d1):
-        return _frictionless(h, path_dlA, ta, tb, FBmax)  # no wall contact ever: friction never acts
-    rows = empty_rows(path_dlA.size)
     if path.rigid:
         s = path.state(d1)
         z_c = np.r_[s.z, (1 + d1) / 2, 0.0, 0.0]
@@ -591,88 +614,196 @@ def _friction(h, path_dlA, ta, tb, mu, FBmax=np.inf):
     e2_c, e1_c = s_c.info["e2"], s_c.info["e1"]
     ratio, _ = _stick_onset_ratio(h, ta, tb, z_c, l1, e2_c)
     onset = "rolling_point" if ratio <= mu else "rolling_sliding_point"
-    trans = []
-    mode, z, e2, sigma, d_prev = "free", z_c, e2_c, 0.0, None
-    dlB, B_slip, slip, u = 0.0, False, 0.0, np.nan
+    return _Setup(h, ta, tb, mu, FBmax, path, d1, path.events[0]["FA"], z_c, l1, e1_c, e2_c, onset)
+
+
+@dataclass
+class _Tracked:
+    """The history the load path carries from step to step.
+
+    mode: "free" (no wall contact), "stick" (rolling: u frozen) or "slide" (f = sigma mu N);
+    z, e2: shooting unknowns and excess length of the span contact-B of the last contact state;
+    sigma: slip direction of the last slide (+1: material toward B); d_prev: dlA of the last step;
+    dlB: protruded length at B (L); B_slip: B slipped in the last step (outward in contact,
+    inward when pulled in); slip: cumulative slip of the contact material (L, + toward B);
+    u = dlA - e1: slip coordinate of the contact material (L), valid while in contact."""
+    mode: str
+    z: np.ndarray
+    e2: float
+    sigma: float = 0.0
+    d_prev: float | None = None
+    dlB: float = 0.0
+    B_slip: bool = False
+    slip: float = 0.0
+    u: float = np.nan
+
+
+@dataclass
+class _Step:
+    """One load step in point contact, step i, to dlA = d: the inside length goes from l_prev to
+    l (l = 1 + dlA - dlB with the dlB at the step's start) and ends in the state s with the contact
+    in mode / sigma; segs are the branch pieces followed with B stuck (as from _contact_step);
+    events are (l, transition) inside the step in path order (l = inf once B slips: those are
+    located in dlA); B_slip, dlB: the state of B at the step's end."""
+    i: int
+    d: float
+    l_prev: float
+    l: float
+    s: pt.State
+    mode: str
+    sigma: float
+    segs: list
+    events: list
+    B_slip: bool
+    dlB: float
+
+
+def _B_sticks(t, rows, i):
+    """The transition of B from slipping to stuck at the previous step (dlA = t.d_prev): B sticks
+    as soon as the load path no longer drives it, so the event is at the start of step i."""
+    return transition(t.d_prev, rows["FA"][i - 1], "slipping", "stuck", "B_stick")
+
+
+def _free_step(p, t, rows, trans, i, d):
+    """Step i to dlA = d without wall contact (dlA - dlB <= d1): the free rod of the frictionless
+    path at the excess length e = dlA - dlB.
+
+    A contact still tracked is lost here (N reached 0 at the first-contact state, e = d1); the slip
+    of the contact material up to that state is added. With a finite FBmax a straight rod that
+    would have to stretch (e < 0) pulls B in instead: e = 0, dlB = dlA, the rod in tension
+    F_A = F_B = -F_Bmax. B sticks again once e >= 0."""
+    e = d - t.dlB
+    pulled = e < 0 and np.isfinite(p.FBmax)
+    if t.B_slip and not pulled:
+        trans.append(_B_sticks(t, rows, i))
+    if t.mode != "free":
+        label = "rolling_point" if t.mode == "stick" else "rolling_sliding_point"
+        trans.append(transition(p.d1 + t.dlB, p.FA1, label, "none", "contact_loss"))
+        t.slip += (p.d1 + t.dlB - p.e1_c) - t.u
+        t.mode = "free"
+    if pulled:
+        if not t.B_slip:
+            trans.append(transition(t.dlB, 0.0, "stuck", "slipping", "pull_in"))
+        t.dlB, e = d, 0.0
+    st = p.path.state(e)
+    if pulled:
+        st.FA = st.FB = st.PA = st.PB = -p.FBmax
+    _fill(rows, i, st, p.h)
+    rows["dlB"][i], rows["slip"][i] = t.dlB, t.slip
+    rows["B_state"][i] = "slipping" if pulled else "stuck"
+    t.B_slip, t.d_prev = pulled, d
+
+
+def _make_contact(p, t, trans):
+    """The free rod reaches the wall within this step: the contact starts from the first-contact
+    state (at dlA = d1 + dlB) in the onset pattern, with the slip coordinate u of its material."""
+    trans.append(transition(p.d1 + t.dlB, p.FA1, "none", p.onset, "first_contact"))
+    t.mode = "stick" if p.onset == "rolling_point" else "slide"
+    t.z, t.e2, t.sigma = p.z_c, p.e2_c, 0.0
+    t.u = p.d1 + t.dlB - p.e1_c
+
+
+def _B_slips(p, t, step):
+    """F_B exceeds F_Bmax at the end of the B-stuck step: B starts to slip outward where F_B =
+    F_Bmax on the step's branch, and the rest of the step is tracked with B slipping.
+
+    The contact events past the onset are dropped (they belong to the B-stuck branch beyond it);
+    the contact continues in the mode of the branch piece the onset lies on. B's own onset is an
+    event unless B was slipping already (its slip is then only continued)."""
+    onset = _B_onset(p.h, p.ta, p.tb, p.FBmax, step.segs)
+    if onset is None:
+        raise FrictionStateError(f"dlA = {step.d:.6g}: F_B > F_Bmax but no crossing located")
+    k, lB, sB = onset
+    direction = np.sign(step.l - step.l_prev)
+    step.events = [ev for ev in step.events if direction * (ev[0] - lB) <= 0]
+    closure = step.segs[k][0]
+    mode = "slide" if closure[0] == "slide" else "stick"
+    sigma = float(np.sign(closure[1])) if mode == "slide" else t.sigma
+    dB = lB - 1 + t.dlB  # dlA at the onset
+    if not t.B_slip:
+        step.events.append((lB, transition(dB, sB.FA, "stuck", "slipping", "protrusion")))
+    step.s, step.mode, step.sigma, ev = _slipB_step(p.h, p.ta, p.tb, p.mu, p.FBmax, mode, sigma, sB, dB,
+                                                    step.d)
+    step.events += [(np.inf, tr) for tr in ev]
+    step.B_slip, step.dlB = True, 1 + step.d - step.s.info["l"]
+
+
+def _contact_ends(p, t, rows, trans, step, end):
+    """The point contact ends inside the step (end = (event, l, state) from _step_end): the events
+    of the step up to the end and the end itself are recorded. Returns True if the computed range
+    stops there (point_to_line, penetration: NOT_COMPUTED beyond). On contact_loss the step ends on
+    the free rod, with the slip of the contact material up to the end added, and B stuck."""
+    event, le, se = end
+    direction = np.sign(step.l - step.l_prev)
+    trans.extend(tr for lx, tr in step.events if direction * (lx - le) <= 0)
+    trans.append(transition(le - 1 + t.dlB, se.FA, se.pattern,
+                            "none" if event == "contact_loss" else NOT_COMPUTED, event))
+    if event != "contact_loss":
+        return True
+    t.slip += (le - 1 + t.dlB - se.info["e1"]) - t.u
+    t.mode = "free"
+    _fill(rows, step.i, p.path.state(step.d - t.dlB), p.h)
+    rows["dlB"][step.i], rows["slip"][step.i] = t.dlB, t.slip
+    t.d_prev, t.B_slip = step.d, False
+    return False
+
+
+def _accept(p, t, rows, trans, step):
+    """The step ends in point contact: its events are recorded, its state checked
+    (FrictionStateError if it fails) and filled in, and it becomes the tracked state; the slip of
+    the contact material is the increment of u = dlA - e1."""
+    s = step.s
+    trans.extend(tr for _, tr in step.events)
+    _check(s, p.h, p.mu, f"dlA = {step.d:.6g} ({s.pattern}, B {'slipping' if step.B_slip else 'stuck'})",
+           p.FBmax, step.B_slip)
+    u_new = step.d - s.info["e1"]
+    t.slip += u_new - t.u
+    _fill(rows, step.i, s, p.h)
+    rows["dlB"][step.i], rows["slip"][step.i] = step.dlB, t.slip
+    rows["B_state"][step.i] = "slipping" if step.B_slip else "stuck"
+    t.mode, t.sigma, t.z, t.e2, t.d_prev, t.u = step.mode, step.sigma, s.z, s.info["e2"], step.d, u_new
+    t.dlB, t.B_slip = step.dlB, step.B_slip
+
+
+def _friction(h, path_dlA, ta, tb, mu, FBmax=np.inf):
+    """Point contact with Coulomb friction mu, tracked step by step along the dlA path; clamp B
+    with friction capacity FBmax (inf: never slips).
+
+    Each step is either free (no contact, B pulled in if the straight rod would stretch) or a
+    contact step: the return mapping with B stuck (_contact_step), then with B slipping from where
+    F_B reaches F_Bmax (_B_slips), then the end of the point contact if it lies inside the step.
+    A step is a reversal of the path if its direction differs from the previous one's."""
+    path = _Path(h, ta, tb)
+    if np.isfinite(FBmax) and _slips_before_contact(path, FBmax, path.events[0]["dlA"]):
+        return _frictionless(h, path_dlA, ta, tb, FBmax)  # no wall contact ever: friction never acts
+    p = _setup(h, ta, tb, mu, FBmax, path)
+    t = _Tracked("free", p.z_c, p.e2_c)
+    rows, trans = empty_rows(path_dlA.size), []
     for i, d in enumerate(path_dlA):
-        e = d - dlB
+        e = d - t.dlB
         rev = i >= 2 and (path_dlA[i - 1] - path_dlA[i - 2]) * (d - path_dlA[i - 1]) < 0
-        if mode == "free" or e <= d1:
-            if e > d1 and mode == "free":  # contact made within this step
-                trans.append(transition(d1 + dlB, path.events[0]["FA"], "none", onset, "first_contact"))
-                mode, z, e2, l_prev, sigma = ("stick" if onset == "rolling_point" else "slide"), z_c, e2_c, l1, 0.0
-                u = d1 + dlB - e1_c
-            else:
-                # stuck, a straight rod would stretch: B slips inward (pulled in) with tension F_Bmax
-                pulled = e < 0 and np.isfinite(FBmax)
-                if B_slip and not pulled:
-                    trans.append(transition(d_prev, rows["FA"][i - 1], "slipping", "stuck", "B_stick"))
-                if mode != "free":  # contact lost within this step (N reached 0 at d1)
-                    label = "rolling_point" if mode == "stick" else "rolling_sliding_point"
-                    trans.append(transition(d1 + dlB, path.events[0]["FA"], label, "none", "contact_loss"))
-                    slip += (d1 + dlB - e1_c) - u
-                    mode = "free"
-                if pulled:
-                    if not B_slip:
-                        trans.append(transition(dlB, 0.0, "stuck", "slipping", "pull_in"))
-                    dlB, e = d, 0.0
-                st = path.state(e)
-                if pulled:
-                    st.FA = st.FB = st.PA = st.PB = -FBmax
-                _fill(rows, i, st, h)
-                rows["dlB"][i], rows["slip"][i] = dlB, slip
-                rows["B_state"][i] = "slipping" if pulled else "stuck"
-                B_slip, d_prev = pulled, d
-                continue
-        else:
-            l_prev = 1 + d_prev - dlB
-        l = 1 + e
-        s, new_mode, new_sigma, segs, events = _contact_step(h, ta, tb, mu, mode, sigma, z, e2, l_prev, l,
-                                                             rev, dlB)
-        new_B, new_dlB = False, dlB
-        if np.isfinite(FBmax) and s.cN[0] >= -TOL_F and s.FB > FBmax * (1 + TOL_B):
-            onset_B = _B_onset(h, ta, tb, FBmax, segs)
-            if onset_B is None:
-                raise FrictionStateError(f"dlA = {d:.6g}: F_B > F_Bmax but no crossing located")
-            k, lB, sB = onset_B
-            direction = np.sign(l - l_prev)
-            events = [ev for ev in events if direction * (ev[0] - lB) <= 0]  # those before the onset
-            closure = segs[k][0]
-            on_mode = "slide" if closure[0] == "slide" else "stick"
-            on_sigma = float(np.sign(closure[1])) if on_mode == "slide" else sigma
-            dB = lB - 1 + dlB
-            if not B_slip:
-                events.append((lB, transition(dB, sB.FA, "stuck", "slipping", "protrusion")))
-            s, new_mode, new_sigma, ev2 = _slipB_step(h, ta, tb, mu, FBmax, on_mode, on_sigma, sB, dB, d)
-            events += [(np.inf, t) for t in ev2]
-            new_B, new_dlB = True, 1 + d - s.info["l"]
-        elif B_slip:
-            events.insert(0, (l_prev, transition(d_prev, rows["FA"][i - 1], "slipping", "stuck", "B_stick")))
-        s.pattern = _label(("slide",) if new_mode == "slide" else ("stick",))
-        end = _step_end(h, ta, tb, segs, s, new_B, d)
-        if end is not None:  # contact lost, or the point contact ends (not computed beyond)
-            event, le, se = end
-            direction = np.sign(l - l_prev)
-            trans.extend(t for lx, t in events if direction * (lx - le) <= 0)
-            trans.append(transition(le - 1 + dlB, se.FA, se.pattern,
-                                    "none" if event == "contact_loss" else NOT_COMPUTED, event))
-            if event != "contact_loss":
-                break
-            slip += (le - 1 + dlB - se.info["e1"]) - u
-            mode = "free"
-            _fill(rows, i, path.state(d - dlB), h)
-            rows["dlB"][i], rows["slip"][i] = dlB, slip
-            d_prev, B_slip = d, False
+        if t.mode == "free" and e > p.d1:  # contact made within this step
+            _make_contact(p, t, trans)
+            l_prev = p.l1
+        elif t.mode == "free" or e <= p.d1:
+            _free_step(p, t, rows, trans, i, d)
             continue
-        trans.extend(t for _, t in events)
-        _check(s, h, mu, f"dlA = {d:.6g} ({s.pattern}, B {'slipping' if new_B else 'stuck'})", FBmax, new_B)
-        u_new = d - s.info["e1"]
-        slip += u_new - u
-        _fill(rows, i, s, h)
-        rows["dlB"][i], rows["slip"][i] = new_dlB, slip
-        rows["B_state"][i] = "slipping" if new_B else "stuck"
-        mode, sigma, z, e2, d_prev, u = new_mode, new_sigma, s.z, s.info["e2"], d, u_new
-        dlB, B_slip = new_dlB, new_B
+        else:
+            l_prev = 1 + t.d_prev - t.dlB
+        l = 1 + e
+        step = _Step(i, d, l_prev, l, *_contact_step(h, ta, tb, mu, t.mode, t.sigma, t.z, t.e2, l_prev, l,
+                                                     rev, t.dlB), B_slip=False, dlB=t.dlB)
+        if np.isfinite(FBmax) and step.s.cN[0] >= -TOL_F and step.s.FB > FBmax * (1 + TOL_B):
+            _B_slips(p, t, step)
+        elif t.B_slip:
+            step.events.insert(0, (l_prev, _B_sticks(t, rows, i)))
+        step.s.pattern = _label(("slide",) if step.mode == "slide" else ("stick",))
+        end = _step_end(h, ta, tb, step.segs, step.s, step.B_slip, d)
+        if end is not None:  # contact lost, or the point contact ends (not computed beyond)
+            if _contact_ends(p, t, rows, trans, step, end):
+                break
+            continue
+        _accept(p, t, rows, trans, step)
     return rows, trans
 
 
