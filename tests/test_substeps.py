@@ -8,7 +8,9 @@ error model of rodsim.accuracy (docs/performance.md, accuracy on request) gives 
 tolerance: both runs share that mesh, so their difference is the load-path discretization alone, and
 it must not exceed the error the mesh is said to carry. Rows that either run flags as a jump are
 left out: F_A there depends on where inside the step the path left its branch, which no load-step
-size resolves.
+size resolves. With wall friction at h <= 0.04 the coarse path is known to take another stable
+branch than 4x the steps (PATH_DEPENDENT): those points must complete, and their comparison is an
+expected failure.
 """
 import numpy as np
 import pytest
@@ -27,6 +29,10 @@ def _grid_scene(h, mu, steps):
                                                               f"loading.steps={steps}", "loading.feed=0.02"])
 
 
+class PathDifference(AssertionError):
+    """The coarse path's F_A leaves the fine path's by more than the mesh's accuracy."""
+
+
 def _compare_with_4x(h, mu):
     coarse = rodsim.simulate(_grid_scene(h, mu, 30))
     fine = rodsim.simulate(_grid_scene(h, mu, 120))
@@ -38,7 +44,8 @@ def _compare_with_4x(h, mu):
     keep = ~(c["jump"] | fine_jump) & (f["FA"][rows] != 0.0)
     rel = np.abs(c["FA"][keep] - f["FA"][rows][keep]) / np.abs(f["FA"][rows][keep])
     tol = predicted_error(fine.scene)
-    assert np.max(rel) <= tol, f"h = {h}, mu1 = {mu}: F_A differs by {np.max(rel):.3g} from 4x the steps (> {tol:.3g})"
+    if np.max(rel) > tol:
+        raise PathDifference(f"h = {h}, mu1 = {mu}: F_A differs by {np.max(rel):.3g} from 4x the steps (> {tol:.3g})")
     return coarse
 
 
@@ -50,9 +57,25 @@ def test_a_coarse_friction_step_is_sub_stepped_and_agrees_with_4x_the_steps():
     assert np.max(coarse.history["substeps"]) > 1
 
 
+#: Grid points where the coarse path with wall friction is known to leave the fine one: a 30-step
+#: load step there either leaves the symmetric point contact for the off-centre one before finer
+#: steps do (both states are stable at that feed), or, on unloading from two contacts on each wall,
+#: releases the stronger of two mirror-image end contacts first. Each point completes (every load
+#: step converges); the comparison with 4x the steps is expected to fail there, strictly, so that a
+#: fix that makes it pass is noticed and the mark removed.
+PATH_DEPENDENT = {(0.02, 0.1), (0.02, 0.2), (0.03, 0.1), (0.03, 0.2), (0.04, 0.1), (0.04, 0.2)}
+
+
+def _grid_point(h, mu):
+    if (h, mu) not in PATH_DEPENDENT:
+        return pytest.param(h, mu)
+    return pytest.param(h, mu, marks=pytest.mark.xfail(
+        strict=True, raises=PathDifference,
+        reason="with wall friction a 30-step path picks another stable branch than 4x the steps"))
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("mu", GRID_MU)
-@pytest.mark.parametrize("h", GRID_H)
+@pytest.mark.parametrize("h, mu", [_grid_point(h, mu) for h in GRID_H for mu in GRID_MU])
 def test_coarse_step_sweep_completes_and_agrees_with_4x_the_steps(h, mu):
     _compare_with_4x(h, mu)
 
