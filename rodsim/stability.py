@@ -4,7 +4,7 @@
 ``E + mu_x (x_B - L) + mu_y y_B`` (the exact tangent stiffness of kernels.stiffness, with the
 wall contacts that carry a force: the derivative of the generalized forces, tests/test_newton.py), Z a
 basis of the constraint tangent space and M the banded fictitious mass (the stiffness without axial
-load: kernels.mass.assemble_banded, without the fillet curvature term the relaxations add to it).
+load).
 Frictionless, H is symmetric (symmetrized against round-off) and lambda_min its lowest eigenvalue.
 With wall friction a slipping contact makes H non-symmetric (its friction force mu N follows N);
 lambda_min is then the real part of the eigenvalue with the lowest real part: a static (divergence)

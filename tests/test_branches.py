@@ -159,14 +159,9 @@ def test_the_fast_indicator_is_the_dense_one_on_every_scenario(monkeypatch, path
     _assert_same_indicator(calls)
     monkeypatch.setattr(solver, "stability_margin", st.dense_margin)
     dense = rodsim.simulate(scene)
-    # the two modes agree to round-off; the relaxations their kicks start end within the solver
-    # tolerance of each other, and so do the later load steps that start from them
-    fj, dj = fast.solver_stats["jumps"], dense.solver_stats["jumps"]
-    assert [(j["step"], j["dlA"]) for j in fj] == [(j["step"], j["dlA"]) for j in dj]
-    for a, b in zip(fj, dj):
-        np.testing.assert_allclose([a["FA_before"], a["FA_after"]], [b["FA_before"], b["FA_after"]], rtol=1e-7)
+    assert fast.solver_stats["jumps"] == dense.solver_stats["jumps"]
     assert list(fast.history["pattern"]) == list(dense.history["pattern"])
-    np.testing.assert_allclose(fast.history["FA"], dense.history["FA"], rtol=1e-7, atol=1e-9)
+    np.testing.assert_allclose(fast.history["FA"], dense.history["FA"], rtol=1e-9, atol=1e-9)
 
 
 def test_the_fast_indicator_is_the_dense_one_on_unstable_states(monkeypatch):

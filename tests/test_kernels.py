@@ -2,10 +2,9 @@
 import numpy as np
 import pytest
 
-from rodsim.kernels.fillet import extremum_weight, fillet_curvature
+from rodsim.kernels.fillet import extremum_weight
 from rodsim.kernels.forces import generalized_forces, work_arrays
-from rodsim.kernels.mass import (add_fillet_curvature, apply_inverse, assemble_banded, diagonal_mass, factor_banded,
-                                 mass_arrays, stick_springs)
+from rodsim.kernels.mass import apply_inverse, assemble_banded, diagonal_mass, factor_banded, mass_arrays, stick_springs
 from rodsim.kernels.params import RodParams
 
 N = 24
@@ -108,42 +107,6 @@ def test_banded_mass_is_the_linearized_stiffness_and_solves_exactly(rigid):
     out = np.empty(N + 1)
     apply_inverse(N, 0, mm, v, out)
     assert np.allclose(M @ out, v, rtol=1e-8, atol=1e-8 * np.abs(v).max())
-
-
-def test_banded_mass_holds_the_fillet_curvature_of_pressing_contacts():
-    """add_fillet_curvature adds, on the two segment angles of each pressing contact, its share of the
-    penalty's Hessian that the gradient outer product misses: N side d^2 g (kernels.stiffness), which
-    grows as 1/|a - b| next to a nearly level segment. g is homogeneous of degree one only for small
-    angles, so d^2 g is slightly indefinite at finite ones: the mass takes its semidefinite part and
-    stays SPD."""
-    p = _params(False, alpha=30.0, beta=5.0)
-    l = 1.0
-    ds = l / N
-    s = (np.arange(N) + 0.5) / N
-    q = np.append(0.3 * np.sin(6 * np.pi * s + 0.2), 0.05)
-    arrays = work_arrays(N)
-    generalized_forces(q, l, p._replace(h=0.5 * np.max(np.abs(np.cumsum(np.sin(q[:N])) * ds))), np.zeros(N + 1),
-                       np.zeros(N + 1), arrays, np.empty(N + 1))
-    normal, wall = arrays.normal.copy(), arrays.wall.copy()
-    pressing = [j for j in range(1, N) if normal[j] > 0.0]
-    assert len(pressing) >= 2, "the shape must press a wall at several extrema"
-    M0, (b0, b1, b2), dh = _dense_mass(p, l, np.zeros(N + 1), q)
-    add_fillet_curvature(N, ds, dh, q, normal, wall, b0, b1, b2)
-    A = np.diag(b0) + np.diag(b1[:N], 1) + np.diag(b1[:N], -1) + np.diag(b2[:N - 1], 2) + np.diag(b2[:N - 1], -2)
-    C = np.zeros((N + 1, N + 1))
-    C[:N, :N] = np.tril(np.ones((N, N))) * dh[None, :]
-    C[N, N] = 1.0
-    added = C.T @ A @ C - M0
-    scale = np.abs(added).max()
-    assert scale > 0.0
-    for j in pressing:
-        gaa, gab, gbb = fillet_curvature(q[j - 1], q[j], ds)
-        block = normal[j] * wall[j] * np.array([[gaa, gab], [gab, gbb]])
-        assert np.allclose(added[j - 1:j + 1, j - 1:j + 1], block, rtol=0.02, atol=1e-9 * scale)
-        assert np.linalg.eigvalsh(added[j - 1:j + 1, j - 1:j + 1]).min() > -1e-9 * scale
-        added[j - 1:j + 1, j - 1:j + 1] = 0.0
-    assert np.abs(added).max() < 1e-9 * scale      # nothing outside the contacts' blocks
-    assert np.linalg.eigvalsh(A).min() > 0.0
 
 
 def test_diagonal_mass_bounds_the_spectrum():

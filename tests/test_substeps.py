@@ -50,9 +50,9 @@ def _compare_with_4x(h, mu):
 
 
 def test_a_coarse_friction_step_is_sub_stepped_and_agrees_with_4x_the_steps():
-    """h = 0.05, mu1 = 0.2: FIRE's single solve fails at a load step of the unloading half (load step
-    49, the sliding point contact); the step is split and the run completes."""
-    coarse = _compare_with_4x(0.05, 0.2)
+    """h = 0.05, mu1 = 0.1: FIRE's single solve fails at the snap onto the off-centre branch (load
+    step 12); the step is split and the run completes."""
+    coarse = _compare_with_4x(0.05, 0.1)
     assert coarse.solver_stats["substepped_steps"] >= 1
     assert np.max(coarse.history["substeps"]) > 1
 

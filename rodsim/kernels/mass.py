@@ -1,18 +1,11 @@
 """Fictitious mass matrices (preconditioners) of the dynamic relaxation, and their inverses.
 
 ``banded`` (default): the mass is the rod's linearized stiffness without the axial load,
-``M = K_bend + C^T K_contact C + K_fillet``, with ``C`` the map from angles to node heights linearized
-at the current shape (``dy_j = sum_{i<j} ds cos(theta_i) dtheta_i``) and ``K_fillet`` the curvature of
-each pressing contact's fillet extremum, ``N d^2 g`` on its two segment angles
-(:func:`add_fillet_curvature`). In the variables ``z = (y_1..y_n, theta_B)`` it is pentadiagonal,
-``A = C^-T (K_bend + K_fillet) C^-1 + K_contact``, so ``M^-1 v = C^-1 A^-1 C^-T v`` costs O(n). The
-stiffness gap between bending and wall penalty, the enemy of explicit relaxation, is thereby removed;
-what is left for the dynamics is the axial load and the nonlinearity, whose spread is the physical
-stability margin. The fillet term is the part of a contact's stiffness that its gradient's outer
-product does not carry: the extremum's height g is homogeneous of degree one in its two angles, so
-its Hessian grows as 1/|a - b| where a segment beside the contact is nearly level, and times the
-normal force it there exceeds the bending stiffness; without it the mass would not bound the
-stiffness of a pressed contact (and the pseudo-time step of 1 would be unstable there).
+``M = K_bend + C^T K_contact C``, with ``C`` the map from angles to node heights linearized at the
+current shape (``dy_j = sum_{i<j} ds cos(theta_i) dtheta_i``). In the variables ``z = (y_1..y_n, theta_B)`` it is pentadiagonal,
+``A = C^-T K_bend C^-1 + K_contact``, so ``M^-1 v = C^-1 A^-1 C^-T v`` costs O(n). The stiffness gap
+between bending and wall penalty, the enemy of explicit relaxation, is thereby removed; what is left
+for the dynamics is the axial load and the nonlinearity, whose spread is the physical stability margin.
 
 ``diagonal``: classical dynamic-relaxation mass scaling (Underwood 1983): ``m_i`` = Gershgorin row sum
 of the same matrix in angle space, which bounds its spectrum and makes a pseudo-time step of 1 stable.
@@ -23,7 +16,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .fillet import contact_material, extremum_weight, fillet_curvature, fillet_offset
+from .fillet import contact_material, extremum_weight, fillet_offset
 from .jit import kernel
 
 NEAR_WALL = 0.01   # a contact point within this fraction of h from a wall puts its stiffness in the mass
@@ -152,50 +145,6 @@ def assemble_banded(n, ds, dh, q, rigid_rot, beta, rigid_y, alpha, in_contact, k
         _add_term(b0, b1, b2, in_contact[j] * k_wall, max(j - 2, 0), a, m)
     if not rigid_y:
         b0[n - 1] += alpha
-
-
-@kernel
-def add_fillet_curvature(n, ds, dh, q, normal, wall, b0, b1, b2):
-    """Add to A the fillet curvature of each pressing contact (``normal[j] > 0``, j < n, on the wall
-    ``wall[j]``): the Hessian of its penalty has, besides ``w k_wall c c^T``, the term
-    ``N side d^2 g`` on the angles (a, b) = (q_{j-1}, q_j) of the fillet extremum's height
-    ``y_j + g(a, b)`` (the stiffness's ``-f d^2 g``, kernels.stiffness). It is positive semidefinite
-    for a contact (g is convex at a top, concave at a bottom; a dip's negative share is left out);
-    its 2 x 2 block is clipped to its semidefinite part against round-off, so A stays SPD. In the
-    heights, ``a = (z_{j-1} - z_{j-2}) / dh_{j-1}`` and ``b = (z_j - z_{j-1}) / dh_j``: the block
-    falls on z_{j-2}..z_j, inside the band. Added as
-    ``gaa (a + (gab/gaa) b)^2 + (gbb - gab^2/gaa) b^2``."""
-    u = np.zeros(3)
-    for j in range(1, n):
-        nj = normal[j]
-        if not nj > 0.0:
-            continue
-        gaa, gab, gbb = fillet_curvature(q[j - 1], q[j], ds)
-        s = nj * wall[j]
-        kaa = max(s * gaa, 0.0)
-        kbb = max(s * gbb, 0.0)
-        kab = s * gab
-        if kab * kab > kaa * kbb:
-            kab = np.sqrt(kaa * kbb) * (1.0 if kab > 0.0 else -1.0)
-        ia = 1.0 / dh[j - 1]
-        ib = 1.0 / dh[j]
-        first = max(j - 2, 0)
-        if kaa > 0.0:
-            t = kab / kaa
-            m = 0
-            if j >= 2:
-                u[m] = -ia
-                m += 1
-            u[m] = ia - t * ib
-            u[m + 1] = t * ib
-            _add_term(b0, b1, b2, kaa, first, u, m + 2)
-            rest = kbb - kab * t
-        else:
-            rest = kbb
-        if rest > 0.0:
-            u[0] = -ib
-            u[1] = ib
-            _add_term(b0, b1, b2, rest, j - 1, u, 2)
 
 
 @kernel

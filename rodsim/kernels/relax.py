@@ -19,8 +19,8 @@ from .forces import _generalized_forces, friction_history, work_arrays
 from .constraints import least_squares_residual, mirror, project_out, restore, scale_to_length, schur
 from .geometry import constraint_rows
 from .jit import kernel
-from .mass import (add_fillet_curvature, apply_inverse, assemble_banded, diagonal_mass, factor_banded, linearization,
-                   mass_arrays, quadratic_form, stick_correction, stick_springs)
+from .mass import (apply_inverse, assemble_banded, diagonal_mass, factor_banded, linearization, mass_arrays,
+                   quadratic_form, stick_correction, stick_springs)
 from .status import CONSTRAINT_FAILED, CONVERGED, DIVERGED, MAX_ITER, Outcome
 
 FIRE, KINETIC, VISCOUS = 0, 1, 2   # RelaxParams.method (params.METHODS)
@@ -62,8 +62,7 @@ def _metric_arrays(m):
 
 @part
 def _update_mass(q, ds, p, r, xref, work, mm):
-    """Build the mass at q (banded: refactored every iteration, it follows the shape and the contacts'
-    normal forces of its fillet curvature term, O(n); diagonal:
+    """Build the mass at q (banded: refactored every iteration, it follows the shape, O(n); diagonal:
     rebuilt when the contacts near a wall change) and the stick springs of the stuck contacts; returns
     their rank (0 without friction)."""
     n = p.n
@@ -76,7 +75,6 @@ def _update_mass(q, ds, p, r, xref, work, mm):
     if r.mass == 0:
         assemble_banded(n, ds, mm.dh, q, p.rigid_rot, p.beta, p.rigid_y, p.alpha, mm.near, p.k_wall,
                         mm.b0, mm.b1, mm.b2)
-        add_fillet_curvature(n, ds, mm.dh, q, work.normal, work.wall, mm.b0, mm.b1, mm.b2)
         factor_banded(mm.b0, mm.b1, mm.b2, mm.d, mm.l1, mm.l2)
     elif changed:
         diagonal_mass(n, ds, p.rigid_rot, p.beta, p.rigid_y, p.alpha, mm.near, p.k_wall, mm.minv)
