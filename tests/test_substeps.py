@@ -63,7 +63,7 @@ def test_a_coarse_friction_step_is_sub_stepped_and_agrees_with_4x_the_steps():
 #: releases the stronger of two mirror-image end contacts first. Each point completes (every load
 #: step converges); the comparison with 4x the steps is expected to fail there, strictly, so that a
 #: fix that makes it pass is noticed and the mark removed.
-PATH_DEPENDENT = {(0.02, 0.1), (0.02, 0.2), (0.03, 0.1), (0.03, 0.2), (0.04, 0.1), (0.04, 0.2)}
+PATH_DEPENDENT = {(0.02, 0.1), (0.02, 0.2), (0.03, 0.1), (0.03, 0.2), (0.04, 0.1)}
 
 
 def _grid_point(h, mu):
