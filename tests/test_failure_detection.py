@@ -157,16 +157,15 @@ def test_fixed_damping_changes_nothing_or_is_reported(method, damping, frictionl
 # --- too sharp a friction regularization ------------------------------------------------------------
 @pytest.fixture(scope="module")
 def friction_refs():
-    # at 1e10 (1000 x the wall penalty) the reference itself ends the turn-around step (57) at a residual
-    # of 1.9e-8 (tolerance 1e-8): F_A 134.8636 against 134.8644 at 1e9, far inside the 0.1% compared
+    # at 1e10 (1000 x the wall penalty) the reference itself ends the turn-around step at a residual just
+    # above its tolerance 1e-8 (residual_cap 5e-8), a change of F_A far inside the 0.1% compared
     return {k: reference(friction(**{"walls.stick_stiffness": k}), tol=1e-8, residual_cap=5e-8) for k in (1e9, 1e10)}
 
 
 @pytest.mark.parametrize("method", with_slow(METHODS, "newton"))
 def test_stick_slip_chatter_is_reported(method, friction_refs):
     """mu1 = 0.2 with walls.stick_stiffness = 1e9: chatter between stick and slip at the turn-around is
-    a RelaxationError naming the step, or steps retried (kinetic damping: 6 of 56, the reference's curve;
-    it did not converge at step 57 before it compared its kinetic energies in one mass); a run that
+    a RelaxationError naming the step, or steps retried (with the reference's curve); a run that
     completes unretried has the reference curve, a positive loop area and the reference's wall friction
     work."""
     out = solve(friction(**{"solver.method": method, "walls.stick_stiffness": 1e9}))

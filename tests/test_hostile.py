@@ -273,8 +273,9 @@ EXTREME = [
     pytest.param({"solver.dt": 1e300}, id="dt-1e300"),
     pytest.param({"solver.dt": 1e-300}, id="dt-1e-300"),
     pytest.param({"loading.feed": 1e-300}, id="feed-1e-300"),
-    # rejected by the bounds of 6f4a470; before it: a converged curve 0.1 h through the wall (1e-300),
-    # the unrelaxed guess accepted as converged (tol 1e300), numpy ValueError / OverflowError (sizes)
+    # rejected by the scene's bounds, which exist because without them these give a converged curve
+    # through the wall (1e-300), the unrelaxed guess accepted as converged (tol 1e300), or numpy
+    # ValueError / OverflowError (sizes)
     pytest.param({"walls.stiffness": 1e-300, **CONTACT}, id="wall-stiffness-1e-300"),
     pytest.param({"solver.tol": 1e300, **CONTACT}, id="tol-1e300"),
     pytest.param({"rod.segments": 10 ** 30}, id="segments-1e30"),
