@@ -271,7 +271,7 @@ EXTREME = [
     pytest.param({"clamp.alpha": 1e-300}, id="alpha-1e-300"),
     pytest.param({"clamp.preload": 1e300, "clamp.mu": 1e300}, id="FBmax-overflows-to-inf"),
     pytest.param({"solver.dt": 1e300}, id="dt-1e300"),
-    pytest.param({"solver.dt": 1e-300}, id="dt-1e-300"),
+    pytest.param({"solver.dt": 1e-300, "solver.max_iter": 2000}, id="dt-1e-300"),   # fails every solve: bounded
     pytest.param({"loading.feed": 1e-300}, id="feed-1e-300"),
     # rejected by the scene's bounds, which exist because without them these give a converged curve
     # through the wall (1e-300), the unrelaxed guess accepted as converged (tol 1e300), or numpy

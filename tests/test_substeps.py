@@ -135,15 +135,15 @@ def test_a_failing_method_falls_back_and_the_step_records_it(monkeypatch):
 @pytest.mark.parametrize("preload, buckles", [(30.0, True), (15.0, False)])
 def test_a_load_step_past_the_buckling_load_with_b_slipping_ends_where_fine_steps_do(preload, buckles):
     """A rigid clamp with F_Bmax = 2 mu_B F1 = 60 EI/L^2, above the buckling load 4 pi^2: fed to
-    8 h^2 in two load steps from the straight rod, B slips at a buckled rod in contact with
+    4 h^2 in one load step from the straight rod, B slips at a buckled rod in contact with
     F_B = F_Bmax, the state fine steps reach (frictionless walls: the state does not depend on the
     path). The straight rod slipping at F_B = F_Bmax is an equilibrium too (any axial force is), but
     an unstable one above the buckling load: it is the answer only for F_Bmax = 30 EI/L^2, below it."""
     base = rodsim.load_scenario(SCENARIOS / "default.toml").with_(**{
         "clamp.preload": preload, "clamp.mu": 1.0, "solver.stability": False, "loading.unload": False,
-        "loading.feed": 0.02})
-    coarse = rodsim.simulate(base.with_(**{"loading.steps": 2})).history
-    fine = rodsim.simulate(base.with_(**{"loading.steps": 40})).history
+        "loading.feed": 0.01})
+    coarse = rodsim.simulate(base.with_(**{"loading.steps": 1})).history
+    fine = rodsim.simulate(base.with_(**{"loading.steps": 20})).history
     assert coarse["B_state"][-1] == fine["B_state"][-1] == "slipping"
     assert coarse["FB"][-1] == pytest.approx(2 * preload, rel=1e-5)          # the slip search's tolerance
     assert (coarse["pattern"][-1] != "none") == buckles and coarse["pattern"][-1] == fine["pattern"][-1]
