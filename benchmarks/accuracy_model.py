@@ -52,12 +52,12 @@ import argparse
 import json
 import math
 import os
-import platform
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 import numpy as np
+from provenance import machine
 
 ROOT = Path(__file__).resolve().parents[1]
 FEED_H2 = 2.8          # load curve 0 -> 2.8 h^2: free buckling, first contact, point contact
@@ -566,7 +566,7 @@ def _measure_and_fit(cfg, args):
     out = {"description": __doc__.split("\n\n")[0], "quick": args.quick, "feed_h2": FEED_H2, "k_ref": K_REF,
            "tol_ref_over_h": TOL_REF_H, "fit_min_n": FIT_MIN_N, "grid_spacing_h2": GRID_SPACING_H2,
            "penalty_k": PENALTY_K,
-           "machine": {"python": platform.python_version(), "platform": platform.platform(), "cpus": os.cpu_count()},
+           "machine": machine(),
            "fit": result, "constants_text": _constants_text(result),
            "rows": [{k: v for k, v in r.items() if k not in ("dlA", "FA", "FA_theory")} for r in rows],
            "measure_wall_s": t_measure}

@@ -19,7 +19,6 @@ import argparse
 import dataclasses
 import json
 import os
-import platform
 from pathlib import Path
 
 import numpy as np
@@ -31,6 +30,7 @@ from rodsim.continuation.model import RodModel, one_blas_thread
 from rodsim.continuation.stability import spectrum
 from rodsim.kernels.newton import newton
 from rodsim.solver import kernel_params
+from provenance import machine
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -107,7 +107,7 @@ def main(argv=None) -> int:
     for r in rows:
         print(json.dumps({k: v for k, v in r.items() if k != "corrector_residuals"}), r["corrector_residuals"][:4])
     out = {"rows": rows, "load_average": os.getloadavg(),
-           "machine": {"python": platform.python_version(), "platform": platform.platform(), "cpus": os.cpu_count()}}
+           "machine": machine()}
     args.json.write_text(json.dumps(out, indent=2) + "\n")
     return 0
 

@@ -24,7 +24,6 @@ import dataclasses
 import json
 import math
 import os
-import platform
 import time
 from pathlib import Path
 
@@ -35,6 +34,7 @@ from rodsim import Contact, Rod
 from rodsim.continuation.branches import trace_branches
 from rodsim.theory import elastica_curve
 from rodsim.theory.branches import AsymmetricBranch, asymmetric_curve
+from provenance import machine
 
 ROOT = Path(__file__).resolve().parents[1]
 GRID_STEPS, GRID_FEED = 28, 2.8   # the convergence table of docs/validation.md: 28 load steps to 2.8 h^2
@@ -92,7 +92,7 @@ def main(argv=None) -> int:
         print(json.dumps(r))
     out = {"scene": "scenarios/default.toml", "theory": theory, "rows": rows,
            "load_average": os.getloadavg(),
-           "machine": {"python": platform.python_version(), "platform": platform.platform(), "cpus": os.cpu_count()}}
+           "machine": machine()}
     args.json.write_text(json.dumps(out, indent=2) + "\n")
     return 0
 

@@ -20,6 +20,7 @@ from pathlib import Path
 
 import rodsim
 from rodsim.validation import followed_path_error
+from provenance import machine
 from speed_accuracy import compile_seconds   # the same compile probe
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -72,7 +73,8 @@ def main(argv=None) -> int:
         print(f"  without rod.dispersion_correction: FIRE {plain['solve_s']:.3f} s, largest error {plain['FA_error']:.2%}")
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps({"variants": rows, "compile_cold_s": cold, "compile_warm_s": warm}, indent=2))
+        args.json.write_text(json.dumps({"variants": rows, "compile_cold_s": cold, "compile_warm_s": warm,
+                                             "machine": machine()}, indent=2))
     return 0
 
 

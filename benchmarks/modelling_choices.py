@@ -41,8 +41,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
-import platform
 import time
 from pathlib import Path
 
@@ -54,6 +52,7 @@ from rodsim.kernels.fillet import extremum_weight, fillet_offset
 from rodsim.theory import elastica_curve
 
 from peers import extensible_rod as ext   # benchmarks/peers: this script's directory is on sys.path
+from provenance import machine
 
 ROOT = Path(__file__).resolve().parents[1]
 H = 0.05
@@ -943,7 +942,7 @@ def main(argv=None) -> int:
         "validation_scene": {"h": H, "feed_h2": FEED_H2, "steps": STEPS, "clamp": "rigid", "walls_mu": 0.0,
                              "symmetry": "mirror", "method": "fire", "mass": "banded", "tol": TOL,
                              "theory": "rodsim.theory.elastica_curve"},
-        "machine": {"python": platform.python_version(), "platform": platform.platform(), "cpus": os.cpu_count()},
+        "machine": machine(),
         "wall_stiffness": {"rows": wall_rows, "limit_by_segments": {str(n): d for n, d in limit.items()},
                            "tighter_tolerance": tight},
         "stick_stiffness": {"scene": stick_scene, "rows": stick_rows},

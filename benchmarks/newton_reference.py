@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 import rodsim
+from provenance import machine
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -59,7 +60,7 @@ def main(argv=None) -> int:
               f"{r['fire_iterations_per_step']:9.0f} {r['newton_iterations_per_step']:9.1f} "
               f"{r['newton_retried_steps']:9d} {r['max_dFA_rel']:9.1e} {'equal' if r['patterns_equal'] else 'differ':>8s}")
     args.json.parent.mkdir(parents=True, exist_ok=True)
-    args.json.write_text(json.dumps(rows, indent=2))
+    args.json.write_text(json.dumps({"rows": rows, "machine": machine()}, indent=2))
     return 0
 
 

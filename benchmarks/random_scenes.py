@@ -14,7 +14,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
 import sys
 import time
 from pathlib import Path
@@ -23,6 +22,7 @@ import numpy as np
 
 import rodsim
 from rodsim.sampling import METHODS, draw_scenes
+from provenance import machine
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -73,9 +73,7 @@ def main(argv=None) -> int:
               f"{worst['changes']['solver.method']}); worst single step {max(r['worst_step_iterations'] for r in ok)}")
     print(f"load average {os.getloadavg()[0]:.2f}")
     if args.out:
-        machine = {"platform": platform.platform(), "cpus": os.cpu_count(), "python": platform.python_version(),
-                   "load_average": os.getloadavg()}
-        args.out.write_text(json.dumps({"n": args.n, "seed": args.seed, "method": args.method, "machine": machine,
+        args.out.write_text(json.dumps({"n": args.n, "seed": args.seed, "method": args.method, "machine": machine(),
                                         "records": records}, indent=1) + "\n")
     return 0
 

@@ -20,8 +20,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import platform
 import subprocess
 import sys
 import time
@@ -35,6 +33,7 @@ from rodsim.theory import elastica_curve
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from speed_accuracy import FEED_H2, H, STEPS, scene_for  # noqa: E402  (same scene as the chart)
+from provenance import machine  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 TOL = 1e-7
@@ -230,7 +229,7 @@ def main(argv=None) -> int:
         "scene": {"h": H, "feed_h2": FEED_H2, "clamp": "rigid", "walls_mu": 0.0, "symmetry": "mirror",
                   "method": "fire", "mass": "banded", "tol": TOL},
         "quick": args.quick, "repeat": args.repeat,
-        "machine": {"python": platform.python_version(), "platform": platform.platform(), "cpus": os.cpu_count()},
+        "machine": machine(),
         "segments": seg_rows, "steps": step_rows, "slopes": slopes, "local_time_slopes_N": local,
         "benchmark_wall_s": time.perf_counter() - t_start}, indent=2))
     print(f"\nwrote {args.json}" + (f" and {args.figure}" if args.figure is not None else "")

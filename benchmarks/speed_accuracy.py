@@ -28,7 +28,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
 import subprocess
 import sys
 import tempfile
@@ -40,6 +39,7 @@ import numpy as np
 import rodsim
 from rodsim.render.atomic import atomic_path
 from rodsim.theory import elastica_curve
+from provenance import machine
 
 ROOT = Path(__file__).resolve().parents[1]
 H = 0.05
@@ -416,7 +416,7 @@ def main(argv=None) -> int:
         "scene": {"h": H, "feed_h2": FEED_H2, "steps": STEPS, "clamp": "rigid", "walls_mu": 0.0, "symmetry": "mirror",
                   "theory": "rodsim.theory.elastica_curve"},
         "quick": args.quick, "repeat": args.repeat, "segments": segments, "tols": tols,
-        "machine": {"python": platform.python_version(), "platform": platform.platform(), "cpus": os.cpu_count()},
+        "machine": machine(),
         "rows": rows, "pareto": front,
         "friction_scene": {"h": H, "feed_h2": FEED_H2, "steps": 2 * STEPS, "clamp": "rigid", "walls_mu": MU1,
                            "symmetry": "none", "theory": "rodsim.theory.elastica_curve (mu1, tracked)"},

@@ -47,8 +47,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
-import platform
 import sys
 import time
 from pathlib import Path
@@ -62,6 +60,7 @@ import rodsim  # noqa: E402
 from rodsim.kernels.params import METHODS  # noqa: E402
 from rodsim.metrics import compute as metrics  # noqa: E402
 from rodsim.scene import DEFAULT_DT  # noqa: E402
+from provenance import machine
 
 H = 0.05
 RTOL, ATOL = 1e-3, 1e-6        # |F_A - F_A,ref| <= RTOL |F_A,ref| + ATOL at every load step (tests/test_core.py)
@@ -613,7 +612,7 @@ def main(argv=None) -> int:
         "negative_loops_within_atol": [{k: c[k] for k in ("axis", "method", "value", "negative_loop_within_atol")}
                                        for c in cells if "negative_loop_within_atol" in c],
         "crashes": crashes,
-        "machine": {"python": platform.python_version(), "platform": platform.platform(), "cpus": os.cpu_count()},
+        "machine": machine(),
         "wall_s": wall}), indent=1))
     print(f"\nwrote {args.json}" + (f" and {args.figure}" if args.figure is not None else "")
           + f" ({time.perf_counter() - t0:.0f} s)")

@@ -115,7 +115,7 @@ def newton_reference() -> str:
     rows = [[r["scenario"], r["segments"], r["load_steps"], f"{r['ratio']:.2f}",
              f"{r['fire_iterations_per_step']:.0f} / {r['newton_iterations_per_step']:.1f}",
              r["newton_retried_steps"], _g(r["max_dFA_rel"], 2), "equal" if r["patterns_equal"] else "differ"]
-            for r in data]
+            for r in (data["rows"] if isinstance(data, dict) else data)]
     table = _table(["scenario", "N", "load steps", "time Newton / FIRE", "iterations per step FIRE / Newton",
                     "steps Newton retried", "max dF_A (rel.)", "patterns"], rows)
     return "\n\n".join([table, _provenance(data, "python benchmarks/newton_reference.py", "newton_reference")])
