@@ -20,16 +20,17 @@ from .contact import find_regions, pattern_label, transitions
 from .equilibrium import (FIRE, JUMP_FRACTION, NEWTON, STRAIGHT_TOL, Equilibrium, History, initial_shape, solve_at,
                           straight, wall_dissipation)
 from .errors import RelaxationError
-from .kernels.forces import DISPERSION
+from .kernels.forces import DISPERSION, friction_history
 from .kernels.history import equilibrium_state, material_reference
 from .kernels.newton import newton
 from .kernels.params import MASSES, METHODS, RelaxParams, RodParams
 from .kernels.jit import compile_notice
 from .kernels.relax import relax
+from .kernels.spectrum import lowest_eigenvalue
 from .kernels.status import MAX_ITER, MESSAGES
 from .result import Result
 from .scene import DEFAULT_DT, Scene
-from .stability import stability_margin, tangent_stiffness
+from .stability import stability_margin
 
 BRANCH_SWITCHES = 3     # at most this many kicks along an unstable mode in one load step
 BRANCH_KICK = 0.02      # kick amplitude along the unstable mode: largest angle change, in units of h (rad)
@@ -137,8 +138,10 @@ def _schedule(scene: Scene) -> np.ndarray:
 
 
 def _compile(rod: RodParams, rp: RelaxParams, stability: bool) -> float:
-    """Compile (or load from the cache) the kernels on a small problem, with the stability indicator's
-    tangent stiffness if ``stability``; returns the seconds it took."""
+    """Compile (or load from the cache) the kernels a run calls, on a small problem: the method's
+    solver, the state at equilibrium, the friction history and, if ``stability``, the stability
+    indicator's O(n) path (its dense fall-back, rarely needed, compiles when first used); returns the
+    seconds it took."""
     t0 = time.perf_counter()
     small = rod._replace(n=16)
     q = initial_shape(16)
@@ -148,7 +151,7 @@ def _compile(rod: RodParams, rp: RelaxParams, stability: bool) -> float:
         newton(q, 1.001, small, rp._replace(max_iter=2), zeros, zeros)
     equilibrium_state(q, 1.001, small, zeros, zeros)
     if stability:
-        tangent_stiffness(q, 1.001, small, zeros, zeros)
+        lowest_eigenvalue(q, 1.001, small, *friction_history(small, zeros, zeros), 0.0, 0.0)
     material_reference(np.linspace(0, 1, 17), zeros, 0.0, 16, 1.0, 1.001, 0.001, zeros.copy(), zeros.copy(), zeros.copy())
     return time.perf_counter() - t0
 
