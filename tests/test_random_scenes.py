@@ -4,8 +4,9 @@ user picks does not decide whether a scene can be computed.
 
 Seeded (numpy default_rng), so the scenes are the same on every run. The default suite runs the first
 SCENES_QUICK scenes with their load steps capped at STEPS_QUICK (bounded time); the slow marker runs
-SCENES_SLOW scenes as drawn. benchmarks/random_scenes.py runs the same scenes and reports the
-iterations per step.
+the first SCENES_SLOW scenes as drawn, which fits CI's time budget (scene 8, the costliest of them,
+is the worst case of the first forty for three of the four methods). benchmarks/random_scenes.py
+runs forty, every method, and reports the iterations per step (docs/validation.md).
 """
 import numpy as np
 import pytest
@@ -17,7 +18,7 @@ from tests.helpers import SCENARIOS
 
 SEED = 0
 SCENES_QUICK, STEPS_QUICK = 2, 30
-SCENES_SLOW = 40
+SCENES_SLOW = 16
 
 
 def _complete(changes, method):
