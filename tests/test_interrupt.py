@@ -19,7 +19,7 @@ def _interrupt(out, signum):
                              "--set", "loading.steps=2000"], cwd=ROOT, stderr=subprocess.PIPE,
                             stdout=subprocess.DEVNULL)
     chunks = []
-    reader = threading.Thread(target=lambda: chunks.extend(iter(lambda: proc.stderr.read(1), b"")), daemon=True)
+    reader = threading.Thread(target=lambda: chunks.extend(iter(lambda: proc.stderr.read1(65536), b"")), daemon=True)
     reader.start()
     deadline = time.monotonic() + 60
     while b"load steps" not in b"".join(chunks):          # the bar is up: we are inside the load loop
@@ -33,7 +33,7 @@ def _interrupt(out, signum):
     except subprocess.TimeoutExpired:
         proc.kill()
         pytest.fail("the run did not stop within 30 s of the signal")
-    reader.join(timeout=5)
+    reader.join(timeout=30)                                # the pipe drains once the process has exited
     return code, b"".join(chunks).decode()
 
 
@@ -45,7 +45,7 @@ def test_interrupted_run_writes_nothing_and_says_so(tmp_path, signum):
     assert not (out / "history.csv").exists()
     leftovers = sorted(p.name for p in tmp_path.iterdir())
     assert leftovers == [], leftovers
-    assert err.endswith(MESSAGE + "\n"), repr(err[-200:])
+    assert err.endswith(MESSAGE + "\n"), f"exit code {code}: {err[-200:]!r}"
     assert "Traceback" not in err
     # the bar was closed: after its last frame comes only the clearing (\r, blanks, \r), then the message
     before = err[: -len(MESSAGE) - 1]

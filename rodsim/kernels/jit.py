@@ -13,8 +13,9 @@ chooses a function's cache location when the function is decorated; so the decor
 ``numba.config.CACHE_DIR`` for the moment it decorates a kernel and restores it afterwards (other
 Numba code in the process keeps its own setting).
 
-``nogil=True``: kernels are pure functions on arrays, so they release the GIL while they run (a
-thread pool or a Dask worker's event loop keeps running beside a solve).
+Kernels hold the GIL while they run (no ``nogil``): with ``nogil=True`` a SIGINT or SIGTERM that
+lands during a run crashed the process with a segmentation fault in about one run in ten
+(tests/test_interrupt.py) instead of ending it cleanly.
 
 ``no_cfunc_wrapper=True``: kernels are called from Python or from other kernels, never passed as
 first-class function objects, so Numba need not build the C-callable wrapper it otherwise compiles
@@ -54,7 +55,7 @@ def cache_dir() -> Path:
 #: cache ends well before it, even on a loaded machine; compiling them takes tens of seconds
 COMPILE_NOTICE_S = 3.0
 
-_njit = njit(cache=True, nogil=True, **({"no_cfunc_wrapper": True} if _has_option("no_cfunc_wrapper") else {}))
+_njit = njit(cache=True, **({"no_cfunc_wrapper": True} if _has_option("no_cfunc_wrapper") else {}))
 
 
 def kernel(func):
