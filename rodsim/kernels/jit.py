@@ -14,8 +14,8 @@ chooses a function's cache location when the function is decorated; so the decor
 Numba code in the process keeps its own setting).
 
 Kernels hold the GIL while they run (no ``nogil``): with ``nogil=True`` a SIGINT or SIGTERM that
-lands during a run crashed the process with a segmentation fault in about one run in ten
-(tests/test_interrupt.py) instead of ending it cleanly.
+lands during a run can crash the process (a segmentation fault) instead of ending it cleanly
+(tests/test_interrupt.py).
 
 ``no_cfunc_wrapper=True``: kernels are called from Python or from other kernels, never passed as
 first-class function objects, so Numba need not build the C-callable wrapper it otherwise compiles
